@@ -1,0 +1,141 @@
+"""A motion clip: a skeleton, a frame rate, root translation and local joint rotations."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from semgest.errors import SemgestError
+from semgest.motion.rotations import quat_to_matrix
+from semgest.motion.skeleton import Skeleton
+
+
+@dataclass
+class Motion:
+    """``rotations`` are local joint rotations as quaternions ``[T, J, 4]`` (x, y, z, w).
+
+    ``root_translation`` ``[T, 3]`` is the root joint's position. ``local_translations``
+    ``[T, J, 3]`` is only set for files that animate translations of non-root joints (BVH
+    with 6 channels everywhere); ``None`` means every joint sits at its rest offset.
+    """
+
+    skeleton: Skeleton
+    fps: float
+    root_translation: np.ndarray
+    rotations: np.ndarray
+    local_translations: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        self.root_translation = np.asarray(self.root_translation, dtype=np.float64)
+        self.rotations = np.asarray(self.rotations, dtype=np.float64)
+        t, j = self.rotations.shape[:2]
+        if self.rotations.shape != (t, j, 4) or j != len(self.skeleton):
+            raise SemgestError(
+                f"rotations have shape {self.rotations.shape}, expected [T, {len(self.skeleton)}, 4]"
+            )
+        if self.root_translation.shape != (t, 3):
+            raise SemgestError(f"root translation has shape {self.root_translation.shape}")
+        if self.local_translations is not None:
+            self.local_translations = np.asarray(self.local_translations, dtype=np.float64)
+            if self.local_translations.shape != (t, j, 3):
+                raise SemgestError("local translations do not match the rotations' shape")
+        if not self.fps > 0:
+            raise SemgestError(f"frame rate must be positive, got {self.fps}")
+
+    # -- basic properties -----------------------------------------------------------------
+    @property
+    def num_frames(self) -> int:
+        return int(self.rotations.shape[0])
+
+    def __len__(self) -> int:
+        return self.num_frames
+
+    @property
+    def seconds(self) -> float:
+        return self.num_frames / self.fps
+
+    def slice(self, start: int, stop: int) -> Motion:
+        lt = None if self.local_translations is None else self.local_translations[start:stop]
+        return Motion(
+            self.skeleton,
+            self.fps,
+            self.root_translation[start:stop],
+            self.rotations[start:stop],
+            lt,
+        )
+
+    def copy(self) -> Motion:
+        lt = None if self.local_translations is None else self.local_translations.copy()
+        return Motion(
+            self.skeleton, self.fps, self.root_translation.copy(), self.rotations.copy(), lt
+        )
+
+    # -- kinematics -----------------------------------------------------------------------
+    def joint_translations(self) -> np.ndarray:
+        """Per-frame local translations ``[T, J, 3]``; rest offsets where not animated."""
+        if self.local_translations is not None:
+            out = self.local_translations.copy()
+        else:
+            out = np.broadcast_to(self.skeleton.offsets, self.rotations.shape[:2] + (3,)).copy()
+        out[:, 0] = self.root_translation
+        return out
+
+    def forward_kinematics(self) -> tuple[np.ndarray, np.ndarray]:
+        """Global rotation matrices ``[T, J, 3, 3]`` and positions ``[T, J, 3]``."""
+        t, j = self.rotations.shape[:2]
+        local = quat_to_matrix(self.rotations)
+        trans = self.joint_translations()
+        glob = np.empty_like(local)
+        pos = np.empty((t, j, 3))
+        parents = self.skeleton.parents
+        for k in range(j):
+            p = parents[k]
+            if p < 0:
+                glob[:, k] = local[:, k]
+                pos[:, k] = trans[:, k]
+            else:
+                glob[:, k] = glob[:, p] @ local[:, k]
+                pos[:, k] = pos[:, p] + np.einsum("tab,tb->ta", glob[:, p], trans[:, k])
+        return glob, pos
+
+    def positions(self) -> np.ndarray:
+        """Global joint positions ``[T, J, 3]`` by forward kinematics."""
+        return self.forward_kinematics()[1]
+
+    def end_site_positions(self) -> tuple[np.ndarray, list[int]]:
+        """Global End Site positions ``[T, E, 3]`` and the joint each hangs from."""
+        owners = sorted(self.skeleton.end_sites)
+        glob, pos = self.forward_kinematics()
+        if not owners:
+            return np.zeros((self.num_frames, 0, 3)), []
+        offs = np.stack([self.skeleton.end_sites[j] for j in owners])
+        ends = pos[:, owners] + np.einsum("teab,eb->tea", glob[:, owners], offs)
+        return ends, owners
+
+    # -- time -----------------------------------------------------------------------------
+    def resample(self, fps: float) -> Motion:
+        """The same motion at another frame rate: slerp for rotations, linear for positions."""
+        if abs(fps - self.fps) < 1e-9:
+            return self.copy()
+        if self.num_frames < 2:
+            return Motion(
+                self.skeleton, fps, self.root_translation, self.rotations, self.local_translations
+            )
+        t_old = np.arange(self.num_frames) / self.fps
+        n_new = int(np.floor(t_old[-1] * fps + 1e-6)) + 1
+        t_new = np.minimum(np.arange(n_new) / fps, t_old[-1])
+        rots = np.empty((n_new, len(self.skeleton), 4))
+        for k in range(len(self.skeleton)):
+            rots[:, k] = Slerp(t_old, Rotation.from_quat(self.rotations[:, k]))(t_new).as_quat()
+        root = _lerp(t_old, self.root_translation, t_new)
+        lt = None
+        if self.local_translations is not None:
+            lt = _lerp(t_old, self.local_translations.reshape(self.num_frames, -1), t_new)
+            lt = lt.reshape(n_new, len(self.skeleton), 3)
+        return Motion(self.skeleton, fps, root, rots, lt)
+
+
+def _lerp(t_old: np.ndarray, values: np.ndarray, t_new: np.ndarray) -> np.ndarray:
+    return np.stack([np.interp(t_new, t_old, values[:, c]) for c in range(values.shape[1])], 1)

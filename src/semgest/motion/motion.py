@@ -33,7 +33,8 @@ class Motion:
         t, j = self.rotations.shape[:2]
         if self.rotations.shape != (t, j, 4) or j != len(self.skeleton):
             raise SemgestError(
-                f"rotations have shape {self.rotations.shape}, expected [T, {len(self.skeleton)}, 4]"
+                f"rotations have shape {self.rotations.shape}, "
+                f"expected [T, {len(self.skeleton)}, 4]"
             )
         if self.root_translation.shape != (t, 3):
             raise SemgestError(f"root translation has shape {self.root_translation.shape}")
@@ -78,7 +79,7 @@ class Motion:
         if self.local_translations is not None:
             out = self.local_translations.copy()
         else:
-            out = np.broadcast_to(self.skeleton.offsets, self.rotations.shape[:2] + (3,)).copy()
+            out = np.broadcast_to(self.skeleton.offsets, (*self.rotations.shape[:2], 3)).copy()
         out[:, 0] = self.root_translation
         return out
 

@@ -51,7 +51,7 @@ def euler_to_quat(angles_deg: np.ndarray, order: str) -> np.ndarray:
     ``from_euler`` (the tests check it), about 10x faster, which matters for BVH loading.
     """
     angles = np.radians(np.asarray(angles_deg, dtype=np.float64))
-    out = np.zeros(angles.shape[:-1] + (4,))
+    out = np.zeros((*angles.shape[:-1], 4))
     out[..., 3] = 1.0
     for k, axis in enumerate(order.upper()):
         half = 0.5 * angles[..., k]
@@ -89,7 +89,7 @@ def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
         2 * (yz + wx),
         1 - 2 * (xx + yy),
     ]
-    return np.stack(rows, axis=-1).reshape(q.shape[:-1] + (3, 3))
+    return np.stack(rows, axis=-1).reshape((*q.shape[:-1], 3, 3))
 
 
 def matrix_to_quat(mat: np.ndarray) -> np.ndarray:

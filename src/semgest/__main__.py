@@ -1,0 +1,5 @@
+import sys
+
+from semgest.cli import main
+
+sys.exit(main())

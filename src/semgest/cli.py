@@ -1,0 +1,136 @@
+"""The ``semgest`` command line: argument parsing only, the work lives in the stages."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from semgest.errors import SemgestError
+
+
+def _motion_info(args: argparse.Namespace) -> None:
+    from semgest.motion.retarget import load_motion
+
+    motion = load_motion(args.file)
+    skel = motion.skeleton
+    info = {
+        "file": str(args.file),
+        "joints": len(skel),
+        "finger_joints": len(skel.finger_joints),
+        "frames": motion.num_frames,
+        "fps": motion.fps,
+        "seconds": motion.seconds,
+        "joint_names": skel.names,
+        "finger_joint_names": [skel.names[j] for j in skel.finger_joints],
+    }
+    if args.json:
+        print(json.dumps(info))
+        return
+    print(
+        f"{info['file']}: {info['frames']} frames at {info['fps']:g} fps ({info['seconds']:.2f} s)"
+    )
+    print(f"{info['joints']} joints, {info['finger_joints']} of them finger joints")
+    print("joints: " + ", ".join(skel.names))
+
+
+def _motion_convert(args: argparse.Namespace) -> None:
+    from semgest.motion import save_bvh
+    from semgest.motion.retarget import load_motion, to_default
+
+    if Path(args.output).suffix.lower() != ".bvh":
+        raise SemgestError("only BVH output is supported (use a .bvh name)", args.output)
+    motion = load_motion(args.input)
+    if args.to_skeleton == "default":
+        motion = to_default(motion)
+    if args.fps:
+        motion = motion.resample(args.fps)
+    save_bvh(motion, args.output)
+    print(f"wrote {args.output}: {motion.num_frames} frames at {motion.fps:g} fps")
+
+
+def _parse_frames(text: str) -> list[int]:
+    try:
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise SemgestError(
+            f"--frames must be comma-separated frame numbers, got {text!r}"
+        ) from None
+
+
+def _render(args: argparse.Namespace) -> None:
+    from semgest.motion.retarget import load_motion
+    from semgest.render import render_contact_sheet, render_video
+
+    motion = load_motion(args.motion)
+    compare = load_motion(args.compare) if args.compare else None
+    out = Path(args.output)
+    if args.frames:
+        if out.suffix.lower() != ".png":
+            raise SemgestError("a contact sheet (--frames) is written as PNG", out)
+        frames = _parse_frames(args.frames)
+        bad = [f for f in frames if not 0 <= f < motion.num_frames]
+        if bad:
+            raise SemgestError(f"frame {bad[0]} is outside 0..{motion.num_frames - 1}", args.motion)
+        render_contact_sheet(motion, frames, out, compare=compare)
+    else:
+        if out.suffix.lower() != ".mp4":
+            raise SemgestError("video output is MP4 (use a .mp4 name, or --frames for a PNG)", out)
+        render_video(motion, out, audio=args.audio, compare=compare, fps=args.fps)
+    print(f"wrote {out}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="semgest",
+        description="Speech to rhythmic, semantically meaningful full-body gesture animation.",
+    )
+    parser.add_argument("--version", action="version", version=_version())
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    motion = sub.add_parser("motion", help="inspect and convert motion files (BVH, SMPL-X npz)")
+    motion_sub = motion.add_subparsers(dest="motion_command", metavar="ACTION", required=True)
+    info = motion_sub.add_parser("info", help="joints, fingers, frames, fps, duration")
+    info.add_argument("file", type=Path)
+    info.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    info.set_defaults(func=_motion_info)
+    convert = motion_sub.add_parser("convert", help="resample and/or retarget, write BVH")
+    convert.add_argument("input", type=Path)
+    convert.add_argument("output", type=Path)
+    convert.add_argument("--fps", type=float, help="resample to this frame rate")
+    convert.add_argument("--to-skeleton", choices=["default"], help="retarget to a skeleton")
+    convert.set_defaults(func=_motion_convert)
+
+    render = sub.add_parser("render", help="render a motion to MP4 or a PNG contact sheet")
+    render.add_argument("motion", type=Path)
+    render.add_argument("-o", "--output", type=Path, required=True, help="out.mp4 or sheet.png")
+    render.add_argument("--audio", type=Path, help="speech to mux into the video")
+    render.add_argument("--compare", type=Path, help="a second motion shown side by side")
+    render.add_argument("--frames", help="comma-separated frames for a contact sheet, e.g. 0,30,60")
+    render.add_argument("--fps", type=float, help="video frame rate (default: motion's, max 30)")
+    render.set_defaults(func=_render)
+    return parser
+
+
+def _version() -> str:
+    from semgest import __version__
+
+    return f"semgest {__version__}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except SemgestError as exc:
+        print(f"semgest: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("semgest: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -88,5 +88,5 @@ def test_stats_normalise_and_round_trip_through_safetensors(tmp_path):
 def test_stats_load_names_a_broken_file(tmp_path):
     bad = tmp_path / "stats.safetensors"
     bad.write_bytes(b"not a tensor file")
-    with pytest.raises(SemgestError, match="stats.safetensors"):
+    with pytest.raises(SemgestError, match=r"stats\.safetensors"):
         FeatureStats.load(bad)

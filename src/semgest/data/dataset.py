@@ -1,0 +1,92 @@
+"""Opening a dataset by spec (``"seg:../shared/data/seg"``) and loading its clips lazily."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+from semgest.data.clip import Clip
+from semgest.data.readers import READERS, ClipSource
+from semgest.data.words import read_words
+from semgest.errors import SemgestError
+from semgest.motion.retarget import load_motion, to_default
+from semgest.motion.skeletons import detect_skeleton
+
+_PROGRESS_FROM = 20  # clips; fewer load quickly enough not to need a bar
+
+
+class Dataset:
+    """The clips of one dataset folder, loaded one at a time when iterated.
+
+    Iterating again reads the files again; ``len()`` is the number of clips found.
+    With ``retarget_to_default`` every clip's motion is converted to the default skeleton
+    and ``meta["source_skeleton"]`` names the skeleton it came from.
+    """
+
+    def __init__(
+        self,
+        reader: str,
+        root: Path,
+        sources: list[ClipSource],
+        retarget_to_default: bool = False,
+        progress: bool | None = None,
+    ):
+        self.reader = reader
+        self.root = root
+        self.sources = sources
+        self.retarget_to_default = retarget_to_default
+        self.progress = progress
+
+    def __len__(self) -> int:
+        return len(self.sources)
+
+    def __iter__(self) -> Iterator[Clip]:
+        from tqdm import tqdm
+
+        show = self.progress
+        if show is None:
+            show = len(self.sources) >= _PROGRESS_FROM and sys.stderr.isatty()
+        bar = tqdm(self.sources, desc=f"loading {self.reader}", unit="clip", disable=not show)
+        for source in bar:
+            yield self.load(source)
+
+    def load(self, source: ClipSource) -> Clip:
+        motion = load_motion(source.motion)
+        meta = dict(source.meta)
+        if self.retarget_to_default:
+            meta["source_skeleton"] = detect_skeleton(motion.skeleton)
+            motion = to_default(motion)
+        words = read_words(source.words) if source.words is not None else None
+        return Clip(motion, source.audio, words, meta)
+
+    def __repr__(self) -> str:
+        return f"Dataset({self.reader}:{self.root}, {len(self)} clips)"
+
+
+def open_dataset(
+    spec: str, retarget_to_default: bool = False, progress: bool | None = None
+) -> Dataset:
+    """``"READER:FOLDER"``, e.g. ``"seg:../shared/data/seg"``, as an iterable of clips.
+
+    Readers: ``seg``, ``beat``, ``beat2``, ``zeggs``, ``bandai``, ``folder``. Raises a
+    :class:`SemgestError` for an unknown reader, a missing folder, or a folder without
+    any clip. ``progress`` shows a progress bar (default: for many clips on a terminal).
+    """
+    reader, sep, folder = spec.partition(":")
+    if not sep or not folder:
+        raise SemgestError(f"dataset spec {spec!r} is not READER:FOLDER (e.g. seg:data/seg)")
+    if reader not in READERS:
+        raise SemgestError(
+            f"unknown dataset reader {reader!r}; known readers: {', '.join(READERS)}"
+        )
+    root = Path(folder)
+    if not root.exists():
+        raise SemgestError("dataset folder not found", root)
+    if not root.is_dir():
+        raise SemgestError("is not a folder", root)
+    find, pattern = READERS[reader]
+    sources = find(root)
+    if not sources:
+        raise SemgestError(f"no {pattern} motion files for the {reader!r} reader", root)
+    return Dataset(reader, root, sources, retarget_to_default, progress)

@@ -1,0 +1,61 @@
+import json
+
+import numpy as np
+import pytest
+
+from semgest.cli import main
+from semgest.motion import Motion, Skeleton, load_bvh, save_bvh
+
+ROOT_CHANNELS = ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")
+JOINT_CHANNELS = ("Zrotation", "Xrotation", "Yrotation")
+
+
+@pytest.fixture
+def small_bvh(tmp_path):
+    skel = Skeleton(
+        ["Hips", "Chest", "RightWrist", "RightFinger1"],
+        [-1, 0, 1, 2],
+        [[0, 90, 0], [0, 20, 0], [-30, 0, 0], [-8, 0, 0]],
+        [ROOT_CHANNELS, JOINT_CHANNELS, JOINT_CHANNELS, JOINT_CHANNELS],
+        {3: np.array([-3.0, 0, 0])},
+    )
+    frames = 60
+    rots = np.zeros((frames, 4, 4))
+    rots[..., 3] = 1.0
+    root = np.tile([0.0, 90.0, 0.0], (frames, 1))
+    path = tmp_path / "small.bvh"
+    save_bvh(Motion(skel, 60.0, root, rots), path)
+    return path
+
+
+def test_motion_info_json_has_the_documented_keys(small_bvh, capsys):
+    assert main(["motion", "info", str(small_bvh), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["joints"] == 4
+    assert info["finger_joints"] == 1
+    assert info["frames"] == 60
+    assert info["fps"] == 60.0
+    assert info["seconds"] == pytest.approx(1.0)
+
+
+def test_motion_convert_resamples(small_bvh, tmp_path, capsys):
+    out = tmp_path / "half.bvh"
+    assert main(["motion", "convert", str(small_bvh), str(out), "--fps", "30"]) == 0
+    converted = load_bvh(out)
+    assert converted.fps == 30.0
+    assert converted.num_frames == 30
+
+
+def test_bad_file_gives_one_line_naming_it_and_exit_code_2(tmp_path, capsys):
+    bad = tmp_path / "broken.bvh"
+    bad.write_text("HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n")
+    assert main(["motion", "info", str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "broken.bvh" in err and "line 4" in err
+    assert len(err.splitlines()) == 1
+
+
+def test_convert_refuses_non_bvh_output_and_writes_nothing(small_bvh, tmp_path):
+    out = tmp_path / "out.fbx"
+    assert main(["motion", "convert", str(small_bvh), str(out)]) == 2
+    assert not out.exists()

@@ -125,12 +125,17 @@ def _seg_columns(rows: list[tuple], path: Path) -> dict[str, int]:
     if len(rows) < _SEG_HEADER_ROW:
         raise SemgestError(f"the sheet ends before its header row {_SEG_HEADER_ROW}", path)
     header = [str(c).strip().lower() if c is not None else "" for c in rows[_SEG_HEADER_ROW - 1]]
-    columns = {}
+    columns, missing = {}, []
     for title, key in _SEG_COLUMNS.items():
         found = [i for i, h in enumerate(header) if h.startswith(title)]
-        if not found:
-            raise SemgestError(f"no {title!r} column in the header", path, f"row {_SEG_HEADER_ROW}")
-        columns[key] = found[0]
+        if found:
+            columns[key] = found[0]
+        else:
+            missing.append(repr(title))
+    if missing:  # all of them at once, and what is there instead
+        present = ", ".join(repr(h) for h in header if h) or "nothing"
+        raise SemgestError(f"the header lacks the column(s) {', '.join(missing)} "
+                           f"(it has {present})", path, f"row {_SEG_HEADER_ROW}")
     return columns
 
 

@@ -8,6 +8,7 @@ rest offset (what exporters such as MotionBuilder write). Every problem is repor
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -25,13 +26,21 @@ def load_bvh(path: str | Path) -> Motion:
     """Read a BVH file into a :class:`Motion` (rotations as quaternions)."""
     path = Path(path)
     try:
-        text = path.read_bytes().decode("utf-8")
+        data = path.read_bytes()
     except FileNotFoundError:
         raise MotionFormatError("file not found", path) from None
     except IsADirectoryError:
         raise MotionFormatError("is a directory, expected a BVH file", path) from None
+    except OSError as exc:
+        raise MotionFormatError(f"cannot be read ({exc.strerror or exc})", path) from None
+    try:
+        # utf-8-sig: a byte-order mark (written by some Windows tools) is not part of the text.
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise MotionFormatError(f"not a text file (byte {exc.start} is not UTF-8)", path) from None
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise MotionFormatError(
+            f"not a text file (byte {exc.start} is not UTF-8)", path, f"line {line}"
+        ) from None
     return parse_bvh(text, path)
 
 
@@ -46,7 +55,9 @@ def parse_bvh(text: str, path: str | Path = "<bvh>") -> Motion:
 def _frame_rate(frame_time: float) -> float:
     """1 / frame time, snapped to a whole rate when the file rounded it (0.016667 -> 60)."""
     fps = 1.0 / frame_time
-    return float(round(fps)) if abs(fps - round(fps)) < 0.01 else fps
+    whole = round(fps)
+    # Never snap to 0: a frame time over 100 s is odd but valid, a rate of 0 is not.
+    return float(whole) if whole >= 1 and abs(fps - whole) < 0.01 else fps
 
 
 # -- hierarchy ------------------------------------------------------------------------------
@@ -68,6 +79,9 @@ def _parse_hierarchy(lines: list[str], path) -> tuple[Skeleton, int]:
         if not tok:
             continue
         key = tok[0]
+        if pending is not None and key != "{":
+            # Without this, the OFFSET and CHANNELS that follow would land on the parent.
+            fail(i, f"expected '{{' after {'End Site' if pending == -2 else names[pending]!r}")
         if key == "HIERARCHY":
             continue
         if key == "MOTION":
@@ -110,11 +124,13 @@ def _parse_hierarchy(lines: list[str], path) -> tuple[Skeleton, int]:
         elif key == "OFFSET":
             if not stack:
                 fail(i, "OFFSET outside of a joint")
+            if len(tok) != 4:
+                fail(i, f"OFFSET needs three numbers, got {len(tok) - 1}")
             try:
                 off = [float(v) for v in tok[1:4]]
             except ValueError:
-                fail(i, f"OFFSET values are not numbers: {' '.join(tok[1:4])!r}")
-            if len(off) != 3 or not np.all(np.isfinite(off)):
+                fail(i, f"OFFSET values are not numbers: {' '.join(tok[1:4])[:60]!r}")
+            if not all(map(math.isfinite, off)):
                 fail(i, "OFFSET needs three finite numbers")
             if stack[-1] == -2:
                 end_sites[stack[-2]] = np.array(off)
@@ -132,17 +148,22 @@ def _parse_hierarchy(lines: list[str], path) -> tuple[Skeleton, int]:
                 fail(i, f"CHANNELS says {count} but lists {len(chans)}")
             unknown = [c for c in chans if c not in _KNOWN_CHANNELS]
             if unknown:
-                fail(i, f"unknown channel {unknown[0]!r}")
+                fail(i, f"unknown channel {unknown[0][:40]!r}")
             if len(set(chans)) != len(chans):
                 fail(i, "a channel is listed twice")
             channels[stack[-1]] = chans
         else:
-            fail(i, f"unexpected {key!r} in the hierarchy")
-    raise MotionFormatError("no MOTION section (file truncated?)", path)
+            fail(i, f"unexpected {key[:40]!r} in the hierarchy")
+    if not names:
+        raise MotionFormatError("file is empty, or has no ROOT joint", path, "line 1")
+    raise MotionFormatError(
+        "file ends before the MOTION section (truncated hierarchy?)", path, f"line {len(lines)}"
+    )
 
 
 def _parse_motion_header(lines: list[str], start: int, path) -> tuple[int, float, int]:
-    header: dict[str, str] = {}
+    """``Frames:`` and ``Frame Time:`` after MOTION: (frame count, frame time, next line)."""
+    header: dict[str, tuple[str, str]] = {}  # key -> (value, "line N")
     i = start + 1
     while i < len(lines) and len(header) < 2:
         line = lines[i].strip()
@@ -152,60 +173,96 @@ def _parse_motion_header(lines: list[str], start: int, path) -> tuple[int, float
         key, _, value = line.partition(":")
         key = key.strip().lower()
         if key not in ("frames", "frame time"):
+            missing = "'Frames:'" if "frames" not in header else "'Frame Time:'"
             raise MotionFormatError(
-                f"expected 'Frames:' and 'Frame Time:' after MOTION, got {line[:40]!r}",
-                path,
-                f"line {i}",
+                f"expected {missing} after MOTION, got {line[:40]!r}", path, f"line {i}"
             )
-        header[key] = value.strip()
+        header[key] = (value.strip(), f"line {i}")
     if len(header) < 2:
-        raise MotionFormatError("MOTION section lacks 'Frames:' or 'Frame Time:'", path)
+        missing = "'Frames:'" if "frames" not in header else "'Frame Time:'"
+        raise MotionFormatError(
+            f"file ends before {missing} (truncated?)", path, f"line {len(lines)}"
+        )
+    return _frame_count(*header["frames"], path), _frame_time(*header["frame time"], path), i
+
+
+def _frame_count(value: str, where: str, path) -> int:
     try:
-        n_frames = int(header["frames"])
-        frame_time = float(header["frame time"])
+        n_frames = int(value)
     except ValueError:
-        raise MotionFormatError("'Frames:' or 'Frame Time:' is not a number", path) from None
+        msg = f"'Frames:' is not a whole number: {value[:40]!r}"
+        raise MotionFormatError(msg, path, where) from None
     if n_frames < 0:
-        raise MotionFormatError(f"negative frame count {n_frames}", path)
-    if not (np.isfinite(frame_time) and frame_time > 0):
-        raise MotionFormatError(f"frame time must be positive, got {frame_time}", path)
-    return n_frames, frame_time, i
+        raise MotionFormatError(f"negative frame count {n_frames}", path, where)
+    return n_frames
+
+
+def _frame_time(value: str, where: str, path) -> float:
+    try:
+        frame_time = float(value)
+    except ValueError:
+        msg = f"'Frame Time:' is not a number: {value[:40]!r}"
+        raise MotionFormatError(msg, path, where) from None
+    if not (frame_time > 0 and math.isfinite(frame_time)):
+        raise MotionFormatError(f"frame time must be positive, got {value[:40]!r}", path, where)
+    if not math.isfinite(1.0 / frame_time):  # a denormal such as 1e-320
+        raise MotionFormatError(f"frame time {value[:40]!r} is too small", path, where)
+    return frame_time
 
 
 def _parse_frames(lines: list[str], start: int, n_frames: int, n_channels: int, path):
-    body = [line for line in lines[start:] if line.strip()]
-    if len(body) != n_frames:
-        raise MotionFormatError(
-            f"header says {n_frames} frames but the file has {len(body)} frame lines"
-            + (" (truncated?)" if len(body) < n_frames else ""),
-            path,
-            f"line {start + 1 + min(len(body), n_frames)}",
-        )
-    try:
-        values = np.array(" ".join(body).split(), dtype=np.float64)
-    except ValueError:
-        _raise_bad_line(body, start, n_channels, path)
-    if values.size != n_frames * n_channels:
-        _raise_bad_line(body, start, n_channels, path)
-    values = values.reshape(n_frames, n_channels)
-    if not np.all(np.isfinite(values)):
+    """The frame lines from ``start`` on as ``[n_frames, n_channels]`` finite floats."""
+    rows = [i for i in range(start, len(lines)) if lines[i].strip()]
+    values = None
+    if len(rows) == n_frames:
+        values = _read_floats([lines[i] for i in rows], n_channels)
+    if values is None:
+        _raise_bad_frames(lines, rows, n_frames, n_channels, path)
+    if not np.isfinite(values).all():
         row, col = np.argwhere(~np.isfinite(values))[0]
         raise MotionFormatError(
             f"value {values[row, col]} in channel {col + 1} is not finite",
             path,
-            f"line {start + 1 + row}",
+            f"line {rows[row] + 1}",
         )
     return values
 
 
-def _raise_bad_line(body: list[str], start: int, n_channels: int, path):
-    """Slow path, only taken for a broken file: find and name the first bad frame line."""
-    for k, line in enumerate(body):
-        tok = line.split()
-        where = f"line {start + 1 + k}"
+def _read_floats(body: list[str], n_channels: int) -> np.ndarray | None:
+    """Frame lines as a ``[T, n_channels]`` array, or None when they do not parse as that."""
+    if not body:
+        return np.zeros((0, n_channels))
+    try:
+        # numpy's C reader is several times faster than str.split + float on large clips.
+        values = np.loadtxt(body, dtype=np.float64, comments=None, ndmin=2)
+    except ValueError:
+        values = _read_floats_python(body, n_channels)
+    if values is None or values.shape != (len(body), n_channels):
+        return None
+    return values
+
+
+def _read_floats_python(body: list[str], n_channels: int) -> np.ndarray | None:
+    """Fallback for what Python's float() reads but numpy's reader rejects (e.g. ``1_0``)."""
+    rows = [line.split() for line in body]
+    if any(len(r) != n_channels for r in rows):
+        return None
+    try:
+        return np.array([[float(v) for v in r] for r in rows], dtype=np.float64)
+    except ValueError:
+        return None
+
+
+def _raise_bad_frames(lines: list[str], rows: list[int], n_frames: int, n_channels: int, path):
+    """Slow path, only taken for a broken file: name the first bad frame line."""
+    for i in rows[:n_frames]:
+        tok = lines[i].split()
+        where = f"line {i + 1}"
         if len(tok) != n_channels:
+            cut = len(tok) < n_channels and i == rows[-1]
             raise MotionFormatError(
-                f"frame has {len(tok)} values, the hierarchy declares {n_channels} channels",
+                f"frame has {len(tok)} values, the hierarchy declares {n_channels} channels"
+                + (" (file truncated?)" if cut else ""),
                 path,
                 where,
             )
@@ -214,7 +271,20 @@ def _raise_bad_line(body: list[str], start: int, n_channels: int, path):
                 float(v)
             except ValueError:
                 raise MotionFormatError(f"{v[:20]!r} is not a number", path, where) from None
-    raise MotionFormatError("malformed frame data", path)
+    if len(rows) < n_frames:
+        raise MotionFormatError(
+            f"header says {n_frames} frames but the file has only {len(rows)} frame lines"
+            " (truncated?)",
+            path,
+            f"line {len(lines)}",
+        )
+    if len(rows) > n_frames:
+        raise MotionFormatError(
+            f"header says {n_frames} frames but there are more frame lines",
+            path,
+            f"line {rows[n_frames] + 1}",
+        )
+    raise MotionFormatError("malformed frame data", path, f"line {rows[0] + 1}")
 
 
 # -- channels <-> Motion -------------------------------------------------------------------
@@ -272,12 +342,14 @@ def format_bvh(motion: Motion, precision: int = 6) -> str:
     for k in range(1, len(skel)):
         children[int(skel.parents[k])].append(k)
     out = ["HIERARCHY"]
+    written: list[int] = []  # joints in the order the hierarchy lists them
 
     def fmt(v) -> str:
         return " ".join(f"{x:.{precision}f}" for x in v)
 
     def emit(k: int, depth: int) -> None:
         pad = "  " * depth
+        written.append(k)
         out.append(f"{pad}{'ROOT' if depth == 0 else 'JOINT'} {skel.names[k]}")
         out.append(pad + "{")
         out.append(f"{pad}  OFFSET {fmt(skel.offsets[k])}")
@@ -298,19 +370,41 @@ def format_bvh(motion: Motion, precision: int = 6) -> str:
 
     emit(0, 0)
     out += ["MOTION", f"Frames: {motion.num_frames}", f"Frame Time: {1.0 / motion.fps:.8f}"]
-    values = motion_to_channels(motion)
+    values = _columns_in_joint_order(motion_to_channels(motion), skel, written)
     row_fmt = " ".join([f"%.{precision}f"] * values.shape[1])
-    out += [row_fmt % tuple(row) for row in values]
+    out += [row_fmt % tuple(row) for row in values.tolist()]  # Python floats format faster
     return "\n".join(out) + "\n"
 
 
+def _columns_in_joint_order(values: np.ndarray, skel: Skeleton, order: list[int]) -> np.ndarray:
+    """Channel columns regrouped for joints listed in ``order``.
+
+    The hierarchy is written depth-first, which differs from the skeleton's own order
+    when that order is topological but not depth-first (SMPL-X, retargeted skeletons);
+    the frame values must follow the written order or they land on the wrong joints.
+    """
+    starts = np.cumsum([0] + [len(c) for c in skel.channels])
+    cols = [np.arange(starts[k], starts[k + 1]) for k in order]
+    return values[:, np.concatenate(cols).astype(np.int64)]
+
+
 def save_bvh(motion: Motion, path: str | Path, precision: int = 6) -> None:
-    """Write ``motion`` as BVH (LF line ends), atomically: the file appears complete or not."""
+    """Write ``motion`` as BVH (UTF-8, LF line ends), atomically: complete or absent."""
     skel = motion.skeleton
     if any(skel.rotation_order(k) and len(skel.rotation_order(k)) != 3 for k in range(len(skel))):
         raise MotionFormatError("every rotated joint needs three rotation channels to save", path)
-    if not (np.all(np.isfinite(motion.rotations)) and np.all(np.isfinite(motion.root_translation))):
+    if not _all_finite(motion):
         raise MotionFormatError("motion has NaN or inf values, refusing to write", path)
     text = format_bvh(motion, precision)
     with atomic_path(path) as tmp:
-        tmp.write_text(text, encoding="ascii", newline="\n")
+        # UTF-8, as load_bvh reads: joint names need not be ASCII.
+        tmp.write_text(text, encoding="utf-8", newline="\n")
+
+
+def _all_finite(motion: Motion) -> bool:
+    """Every number that :func:`format_bvh` writes is finite (a NaN would write ``nan``)."""
+    skel = motion.skeleton
+    arrays = [motion.rotations, motion.root_translation, skel.offsets, *skel.end_sites.values()]
+    if motion.local_translations is not None:
+        arrays.append(motion.local_translations)
+    return math.isfinite(motion.fps) and all(np.isfinite(a).all() for a in arrays)

@@ -50,15 +50,27 @@ def euler_to_quat(angles_deg: np.ndarray, order: str) -> np.ndarray:
     Composes one elementary quaternion per axis. Same result as scipy's intrinsic
     ``from_euler`` (the tests check it), about 10x faster, which matters for BVH loading.
     """
-    angles = np.radians(np.asarray(angles_deg, dtype=np.float64))
-    out = np.zeros((*angles.shape[:-1], 4))
+    half = np.radians(np.asarray(angles_deg, dtype=np.float64)) * 0.5
+    sin, cos = np.sin(half), np.cos(half)
+    out = np.zeros((*half.shape[:-1], 4))
     out[..., 3] = 1.0
     for k, axis in enumerate(order.upper()):
-        half = 0.5 * angles[..., k]
-        elem = np.zeros_like(out)
-        elem[..., _AXIS[axis]] = np.sin(half)
-        elem[..., 3] = np.cos(half)
-        out = quat_mul(out, elem)
+        out = _mul_elementary(out, _AXIS[axis], sin[..., k], cos[..., k])
+    return out
+
+
+def _mul_elementary(q: np.ndarray, axis: int, sin: np.ndarray, cos: np.ndarray) -> np.ndarray:
+    """``q * (sin * e_axis + cos)``: the Hamilton product with a rotation about one axis.
+
+    Written out because most terms of the general product vanish; BVH loading spends
+    much of its time here.
+    """
+    a, b, d = axis, (axis + 1) % 3, (axis + 2) % 3  # cyclic, so e_a x e_b = e_d
+    out = np.empty_like(q)
+    out[..., a] = cos * q[..., a] + sin * q[..., 3]
+    out[..., b] = cos * q[..., b] + sin * q[..., d]
+    out[..., d] = cos * q[..., d] - sin * q[..., b]
+    out[..., 3] = cos * q[..., 3] - sin * q[..., a]
     return out
 
 

@@ -155,7 +155,9 @@ def gesture_name(data: dict, index: int) -> str:
     gestures = data.get("gestures")
     entry = gestures[index] if isinstance(gestures, list) and index < len(gestures) else None
     ident = entry.get("id") if isinstance(entry, dict) else None
-    return f"gesture {ident!r} (#{index + 1})" if isinstance(ident, str) else f"gesture #{index + 1}"
+    if isinstance(ident, str):
+        return f"gesture {ident!r} (#{index + 1})"
+    return f"gesture #{index + 1}"
 
 
 def _field_path(loc: list) -> str:

@@ -121,7 +121,8 @@ def test_seg_inventory_with_a_wrong_header_names_row_3(tmp_path):
     sheet.append(["sources"])
     sheet.append(["Index", "Label"])
     book.save(tmp_path / "list.xlsx")
-    with pytest.raises(SemgestError, match=r"list\.xlsx:row 3: the header lacks the column\(s\) 'semantics-aware index'"):
+    expected = r"list\.xlsx:row 3: the header lacks the column\(s\) 'semantics-aware index'"
+    with pytest.raises(SemgestError, match=expected):
         read_seg_inventory(tmp_path / "list.xlsx")
 
 

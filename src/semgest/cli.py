@@ -81,6 +81,82 @@ def _render(args: argparse.Namespace) -> None:
     print(f"wrote {out}")
 
 
+def _open_library(args: argparse.Namespace):
+    from semgest.library import load_library
+
+    return load_library(args.library)
+
+
+def _library_list(args: argparse.Namespace) -> None:
+    from semgest.library.commands import list_text
+
+    print(list_text(_open_library(args)))
+
+
+def _library_show(args: argparse.Namespace) -> None:
+    from semgest.library.commands import show_text
+
+    print(show_text(_open_library(args), args.gesture))
+
+
+def _library_render(args: argparse.Namespace) -> None:
+    from semgest.library.commands import render_gesture
+
+    print(f"wrote {render_gesture(_open_library(args), args.gesture, args.output)}")
+
+
+def _library_build(args: argparse.Namespace) -> None:
+    from semgest.library.commands import build_library
+
+    print(f"wrote {build_library(args.source, args.output)}")
+
+
+def _library_import_seg(args: argparse.Namespace) -> None:
+    from semgest.library.seg_import import import_seg
+
+    result = import_seg(args.seg_dir, args.output, ids=args.ids, seed=args.seed)
+    print(f"wrote {result.path}")
+
+
+def _library_assign_ids(args: argparse.Namespace) -> None:
+    from semgest.library.identifiers import assign_ids_in_folder
+
+    print(f"wrote {assign_ids_in_folder(args.library_dir, args.scheme, seed=args.seed)}")
+
+
+def _add_library_commands(sub) -> None:
+    library = sub.add_parser("library", help="the gesture library: list, show, render, import")
+    actions = library.add_subparsers(dest="library_command", metavar="ACTION", required=True)
+
+    def action(name: str, func, help: str):
+        parser = actions.add_parser(name, help=help)
+        parser.set_defaults(func=func)
+        return parser
+
+    def with_library(parser):
+        parser.add_argument("--library", type=Path, help="library folder (default: shipped)")
+        return parser
+
+    with_library(action("list", _library_list, "one line per gesture"))
+    show = with_library(action("show", _library_show, "everything about one gesture"))
+    show.add_argument("gesture", help="identifier or label")
+    render = with_library(action("render", _library_render, "contact sheet of a gesture"))
+    render.add_argument("gesture", help="identifier or label")
+    render.add_argument("-o", "--output", type=Path, required=True, help="sheet.png")
+    build = action("build", _library_build, "solve authored clips to BVH in a new folder")
+    build.add_argument("source", type=Path, help="library folder to build from")
+    build.add_argument("-o", "--output", type=Path, required=True)
+    seg = action("import-seg", _library_import_seg, "inventory for a licensed SeG copy")
+    seg.add_argument("seg_dir", type=Path, help="folder with SeG_list.xlsx and bvh/")
+    seg.add_argument("-o", "--output", type=Path, required=True)
+    seg.add_argument("--ids", choices=["semantic", "naive"], help="also assign identifiers")
+    seg.add_argument("--seed", type=int, default=0)
+    ids = action("assign-ids", _library_assign_ids, "give every gesture a digit identifier")
+    ids.add_argument("library_dir", type=Path)
+    ids.add_argument("--scheme", choices=["semantic", "naive"], default="semantic")
+    ids.add_argument("--seed", type=int, default=0)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="semgest",
@@ -110,6 +186,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--frames", help="comma-separated frames for a contact sheet, e.g. 0,30,60")
     render.add_argument("--fps", type=float, help="video frame rate (default: motion's, max 30)")
     render.set_defaults(func=_render)
+    _add_library_commands(sub)
     return parser
 
 

@@ -1,0 +1,117 @@
+import json
+
+import numpy as np
+import pytest
+import soundfile as sf
+
+from semgest.audio import align as align_mod
+from semgest.audio.align import align, align_files, warp
+from semgest.audio.transcript import Words, read_transcript
+from semgest.audio.tts import piper_available, synthesize
+from semgest.errors import SemgestError
+
+needs_piper = pytest.mark.skipif(not piper_available(), reason="piper-tts / joe voice absent")
+
+
+def _stretch(x: np.ndarray, factor: float) -> tuple[np.ndarray, np.ndarray]:
+    """Nearest-frame time stretch; returns the stretched frames and their source frame."""
+    src = np.minimum((np.arange(round(len(x) * factor)) / factor).astype(int), len(x) - 1)
+    return x[src], src
+
+
+def test_warp_recovers_a_time_stretch():
+    rng = np.random.default_rng(0)
+    synth = np.cumsum(rng.normal(size=(600, 8)), axis=0).astype(np.float32)  # smooth "speech"
+    real, src = _stretch(synth, 1.3)
+    mapped, cost = warp(synth, real, block=150, lookahead=60)  # several blocks
+    expected = np.searchsorted(src, np.arange(len(synth)))  # first real frame of each
+    assert np.median(np.abs(mapped - expected)) <= 1
+    assert np.percentile(np.abs(mapped - expected), 95) <= 3
+    assert cost < 0.5
+
+
+def test_warp_memory_is_bounded_by_block(monkeypatch):
+    shapes = []
+    real_pair_cost = align_mod._pair_cost
+    monkeypatch.setattr(align_mod, "_pair_cost",
+                        lambda a, b: shapes.append((len(a), len(b))) or real_pair_cost(a, b))
+    rng = np.random.default_rng(1)
+    synth = rng.normal(size=(3000, 4)).astype(np.float32)
+    warp(synth, _stretch(synth, 1.1)[0], block=200, lookahead=50)
+    assert len(shapes) == 15
+    slack = round(align_mod.WINDOW_SLACK_S * align_mod.FPS)
+    assert max(r for r, _ in shapes) <= 250
+    assert max(c for _, c in shapes) <= 250 * 1.1 * 1.5 + slack + 1
+
+
+def _excerpt(beat2_dir, tmp_path, clip="2_scott_0_2_2", seconds=20.0):
+    """The first ``seconds`` of a BEAT2 clip and the words wholly inside it."""
+    y, sr = sf.read(beat2_dir / f"{clip}.wav")
+    wav = tmp_path / "excerpt.wav"
+    sf.write(wav, y[: int(seconds * sr)], sr)
+    truth = read_transcript(beat2_dir / f"{clip}.TextGrid")
+    return wav, Words([w for w in truth if w.end < seconds - 0.2])
+
+
+@needs_piper
+def test_aligns_real_speech(beat2_dir, tmp_path):
+    wav, truth = _excerpt(beat2_dir, tmp_path)
+    result = align(wav, Words.from_text(truth.text))
+    err = np.abs([p.start - t.start for p, t in zip(result.words, truth, strict=True)])
+    assert np.median(err) < 0.06
+    assert np.percentile(err, 90) < 0.25
+    assert result.confidence > 0.6 and not result.warnings
+    # the uniform spread it must beat by far
+    assert np.median(err) < 0.25 * np.median(np.abs(
+        np.linspace(truth[0].start, truth[-1].end, len(truth), endpoint=False)
+        - [t.start for t in truth]))
+
+
+@needs_piper
+def test_wrong_transcript_warns(beat2_dir, tmp_path):
+    wav, _ = _excerpt(beat2_dir, tmp_path)
+    other = read_transcript(beat2_dir / "2_scott_0_3_3.TextGrid")[60:110]
+    with pytest.warns(UserWarning, match="may not match"):
+        result = align(wav, Words.from_text(other.text))
+    assert result.confidence < 0.4
+
+
+@needs_piper
+def test_realigning_synthetic_speech(tmp_path):
+    text = ("So I went down to the market this morning, and honestly, the prices were "
+            "higher than I expected. Still, I bought apples, bread and some cheese.")
+    truth = synthesize(text, tmp_path / "s.wav", length_scale=1.25)  # slower than the aligner
+    out = tmp_path / "s.aligned.json"
+    (tmp_path / "t.txt").write_text(text)
+    result = align_files(tmp_path / "s.wav", tmp_path / "t.txt", out)
+    err = np.abs([p.start - t.start for p, t in zip(result.words, truth, strict=True)])
+    assert np.median(err) < 0.03
+    assert [w["word"] for w in json.loads(out.read_text())] == text.split()
+
+
+def test_silent_audio_and_empty_transcript(tmp_path):
+    sf.write(tmp_path / "quiet.wav", np.zeros(16000, np.float32), 16000)
+    with pytest.raises(SemgestError, match="silent") as err:
+        align(tmp_path / "quiet.wav", "hello there")
+    assert "quiet.wav" in str(err.value)
+    with pytest.raises(SemgestError, match="empty"):
+        align(tmp_path / "quiet.wav", "  ")
+    with pytest.raises(SemgestError, match="does not exist"):
+        align(tmp_path / "none.wav", "hello")
+
+
+@needs_piper
+def test_transcript_far_longer_than_audio(tmp_path):
+    t = np.arange(16000) / 16000
+    sf.write(tmp_path / "short.wav", 0.3 * np.sin(2 * np.pi * 220 * t), 16000)
+    with pytest.raises(SemgestError, match="far longer") as err:
+        align(tmp_path / "short.wav", "this sentence is much too long " * 6)
+    assert "short.wav" in str(err.value)
+
+
+@needs_piper
+def test_transcript_covering_little_of_the_audio_warns(beat2_dir, tmp_path):
+    wav, truth = _excerpt(beat2_dir, tmp_path)
+    with pytest.warns(UserWarning, match="small part"):
+        result = align(wav, Words.from_text(" ".join(w.word for w in truth[:4])))
+    assert result.warnings and len(result.words) == 4

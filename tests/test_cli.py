@@ -59,3 +59,22 @@ def test_convert_refuses_non_bvh_output_and_writes_nothing(small_bvh, tmp_path):
     out = tmp_path / "out.fbx"
     assert main(["motion", "convert", str(small_bvh), str(out)]) == 2
     assert not out.exists()
+
+
+def test_align_names_a_missing_transcript(tmp_path, capsys):
+    import soundfile
+
+    wav = tmp_path / "speech.wav"
+    soundfile.write(wav, np.zeros(16000, dtype=np.float32), 16000)
+    assert main(["align", str(wav), str(tmp_path / "missing.txt")]) == 2
+    assert "missing.txt" in capsys.readouterr().err
+
+
+def test_library_show_unknown_gesture_is_a_clean_error(capsys):
+    assert main(["library", "show", "no_such_gesture"]) == 2
+    assert "no_such_gesture" in capsys.readouterr().err
+
+
+def test_library_list_counts_the_shipped_gestures(capsys):
+    assert main(["library", "list"]) == 0
+    assert capsys.readouterr().out.strip().splitlines()[-1].endswith("gestures")

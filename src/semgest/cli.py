@@ -157,6 +157,42 @@ def _add_library_commands(sub) -> None:
     ids.add_argument("--seed", type=int, default=0)
 
 
+def _align(args: argparse.Namespace) -> None:
+    import warnings
+
+    from semgest.audio.align import align_files
+
+    with warnings.catch_warnings(record=True):
+        warnings.simplefilter("ignore")  # the same messages come back in result.warnings
+        result = align_files(args.audio, args.transcript, args.output)
+    for message in result.warnings:
+        print(f"semgest: warning: {message}", file=sys.stderr)
+    if args.output is None:
+        print(json.dumps(result.words.to_json()))
+    else:
+        print(f"wrote {args.output}: {len(result.words)} words, confidence {result.confidence:.2f}")
+
+
+def _tts(args: argparse.Namespace) -> None:
+    from semgest.audio.tts import tts_to_files
+
+    wav, words = tts_to_files(args.text, args.output, engine=args.engine)
+    print(f"wrote {wav} and {words}")
+
+
+def _add_audio_commands(sub) -> None:
+    align = sub.add_parser("align", help="word timings of a transcript by forced alignment")
+    align.add_argument("audio", type=Path, help="speech recording (wav, flac, ogg)")
+    align.add_argument("transcript", type=Path, help="plain text, TextGrid, JSON, SRT or VTT")
+    align.add_argument("-o", "--output", type=Path, help="words.json (default: stdout)")
+    align.set_defaults(func=_align)
+    tts = sub.add_parser("tts", help="synthesise speech, with exact word timings")
+    tts.add_argument("text")
+    tts.add_argument("-o", "--output", type=Path, required=True, help="speech.wav")
+    tts.add_argument("--engine", choices=["auto", "piper", "espeak"], default="auto")
+    tts.set_defaults(func=_tts)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="semgest",
@@ -187,6 +223,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--fps", type=float, help="video frame rate (default: motion's, max 30)")
     render.set_defaults(func=_render)
     _add_library_commands(sub)
+    _add_audio_commands(sub)
     return parser
 
 

@@ -14,6 +14,10 @@ from semgest.errors import SemgestError
 from semgest.motion.skeletons import DEFAULT_JOINTS
 
 
+def _triples(words):
+    return [(w.word, w.start, w.end) for w in words]
+
+
 def _by_name(dataset):
     return {clip.name: clip for clip in dataset}
 
@@ -25,7 +29,8 @@ def test_beat_reads_speaker_folders_with_audio_and_textgrid_words(beat_dir):
     clips = _by_name(ds)
     clip = clips["1_wayne_0_1_1"]
     assert clip.audio.name == "1_wayne_0_1_1.wav"
-    assert clip.words == [(w, s, e) for s, e, w in WORDS]  # the TextGrid, not the facial json
+    # the words come from the TextGrid, not the facial json
+    assert _triples(clip.words) == [(w, s, e) for s, e, w in WORDS]
     assert clip.meta["facial"].endswith("1_wayne_0_1_1.json")
     assert clip.meta | {"speaker": "wayne", "speaker_id": 1, "language": "English"} == clip.meta
     assert clip.meta["recording"] == "speech" and clip.meta["emotion"] == "neutral"
@@ -150,7 +155,7 @@ def test_folder_prefers_textgrid_and_reads_json_words(tmp_path, bandai_dir):
     (tmp_path / "a.bvh").write_bytes(src.read_bytes())
     (tmp_path / "a.json").write_text('[{"word": "hi", "start": 0.0, "end": 0.5}]')
     clip = next(iter(open_dataset(f"folder:{tmp_path}")))
-    assert clip.words == [("hi", 0.0, 0.5)] and clip.audio is None
+    assert _triples(clip.words) == [("hi", 0.0, 0.5)] and clip.audio is None
 
 
 # -- errors and progress -------------------------------------------------------------------

@@ -7,6 +7,7 @@ import logging
 import numpy as np
 import pytest
 
+from semgest.audio.transcript import Word, Words
 from semgest.data import Clip, windows
 from semgest.data.windows import window_starts
 from semgest.errors import SemgestError
@@ -64,11 +65,12 @@ def test_short_clip_can_be_skipped_and_is_reported(caplog):
 
 
 def test_words_are_relative_to_the_window_and_clipped():
-    words = [("a", 0.2, 0.6), ("b", 1.9, 2.4), ("c", 3.5, 3.9)]
+    words = Words([Word("a", 0.2, 0.6), Word("b", 1.9, 2.4), Word("c", 3.5, 3.9)])
     clip = _clip(frames=240, fps=60.0, words=words)  # 4 s
     first, second = windows([clip], seconds=2.0, fps=60.0)
-    assert first.words == [("a", 0.2, 0.6), ("b", 1.9, 2.0)]
-    assert second.words == [("b", 0.0, pytest.approx(0.4)), ("c", 1.5, pytest.approx(1.9))]
+    triples = [[(w.word, w.start, w.end) for w in win.words] for win in (first, second)]
+    assert triples[0] == [("a", 0.2, 0.6), ("b", 1.9, 2.0)]
+    assert triples[1] == [("b", 0.0, pytest.approx(0.4)), ("c", 1.5, pytest.approx(1.9))]
 
 
 def test_windows_reject_bad_arguments():

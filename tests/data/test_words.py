@@ -1,4 +1,4 @@
-"""Word timings from TextGrid and JSON."""
+"""Word timings from TextGrid and JSON, as the dataset readers see them."""
 
 from __future__ import annotations
 
@@ -6,22 +6,18 @@ import json
 
 import pytest
 from data_fakes import WORDS, write_textgrid
-from praatio import textgrid
 
-from semgest.data import read_words
+from semgest.audio.transcript import read_transcript
 from semgest.errors import SemgestError
+
+
+def read_words(path):
+    return [(w.word, w.start, w.end) for w in read_transcript(path)]
 
 
 def test_textgrid_words_tier_drops_empty_intervals(tmp_path):
     path = write_textgrid(tmp_path / "a.TextGrid")
     assert read_words(path) == [(w, s, e) for s, e, w in WORDS]
-
-
-def test_textgrid_falls_back_to_a_tier_named_like_words(tmp_path):
-    grid = textgrid.Textgrid()
-    grid.addTier(textgrid.IntervalTier("Word", [(0.0, 0.5, "yes"), (0.5, 0.6, " ")], 0.0, 1.0))
-    grid.save(str(tmp_path / "b.TextGrid"), format="short_textgrid", includeBlankSpaces=True)
-    assert read_words(tmp_path / "b.TextGrid") == [("yes", 0.0, 0.5)]
 
 
 def test_real_beat2_textgrid(beat2_dir):
@@ -49,11 +45,10 @@ def test_json_words_as_a_list_or_under_words(tmp_path):
     [
         ("{not json", "not valid JSON"),
         ('{"frames": []}', "expected a list"),
-        ('[{"word": "a", "start": 0}]', "item 0.*missing key 'end'"),
-        ('[{"word": "a", "start": 0, "end": 1}, 3]', "item 1.*expected an object"),
-        ('[{"word": "a", "start": "x", "end": 1}]', "'start' must be a finite number"),
-        ('[{"word": 5, "start": 0, "end": 1}]', "'word' must be a string"),
-        ('[{"word": "a", "start": 2, "end": 1}]', "before 'start'"),
+        ('[{"word": "a", "start": 0, "end": 1}, 3]', r"\$\[1\]: expected an object"),
+        ('[{"word": "a", "start": "x", "end": 1}]', r"\$\[0\]\.start: time must be a finite"),
+        ('[{"word": 5, "start": 0, "end": 1}]', r"\$\[0\]: expected an object with a string"),
+        ('[{"word": "a", "start": 2, "end": 1}]', "ends .* before it starts"),
     ],
 )
 def test_json_word_errors_name_file_and_item(tmp_path, content, message):
@@ -62,8 +57,3 @@ def test_json_word_errors_name_file_and_item(tmp_path, content, message):
     with pytest.raises(SemgestError, match=message) as info:
         read_words(path)
     assert "w.json" in str(info.value)
-
-
-def test_unknown_word_file_type(tmp_path):
-    with pytest.raises(SemgestError, match=r"'\.srt'"):
-        read_words(tmp_path / "a.srt")

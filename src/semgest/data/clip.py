@@ -6,10 +6,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from semgest.audio.transcript import Words
 from semgest.motion.motion import Motion
-
-# (word, start seconds, end seconds). A richer ``Words`` type will replace this later.
-Word = tuple[str, float, float]
 
 
 @dataclass
@@ -22,7 +20,7 @@ class Clip:
 
     motion: Motion
     audio: Path | None = None
-    words: list[Word] | None = None
+    words: Words | None = None
     meta: dict[str, Any] = field(default_factory=dict)
 
     @property

@@ -6,9 +6,9 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
+from semgest.audio.transcript import read_transcript
 from semgest.data.clip import Clip
 from semgest.data.readers import READERS, ClipSource
-from semgest.data.words import read_words
 from semgest.errors import SemgestError
 from semgest.motion.retarget import load_motion, to_default
 from semgest.motion.skeletons import detect_skeleton
@@ -57,7 +57,7 @@ class Dataset:
         if self.retarget_to_default:
             meta["source_skeleton"] = detect_skeleton(motion.skeleton)
             motion = to_default(motion)
-        words = read_words(source.words) if source.words is not None else None
+        words = read_transcript(source.words) if source.words is not None else None
         return Clip(motion, source.audio, words, meta)
 
     def __repr__(self) -> str:

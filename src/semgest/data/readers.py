@@ -15,8 +15,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from semgest.data.words import WORD_SUFFIXES
 from semgest.errors import SemgestError
+
+# Word-timing files looked for beside a motion file, in this order of preference.
+WORD_SUFFIXES = (".TextGrid", ".json", ".srt", ".vtt")
 
 log = logging.getLogger("semgest.data")
 

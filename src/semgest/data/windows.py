@@ -18,7 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from semgest.data.clip import Clip, Word
+from semgest.audio.transcript import Word, Words
+from semgest.data.clip import Clip
 from semgest.errors import SemgestError
 from semgest.motion.motion import Motion
 
@@ -37,7 +38,7 @@ class Window:
     start: float
     seconds: float
     audio: Path | None = None
-    words: list[Word] | None = None
+    words: Words | None = None
     meta: dict[str, Any] = field(default_factory=dict)
     padded_frames: int = 0
 
@@ -114,6 +115,7 @@ def _hold_last_frame(motion: Motion, extra: int) -> Motion:
     )
 
 
-def _words_in(words: list[Word], t0: float, seconds: float) -> list[Word]:
+def _words_in(words: Words, t0: float, seconds: float) -> Words:
     t1 = t0 + seconds
-    return [(w, max(s, t0) - t0, min(e, t1) - t0) for w, s, e in words if e > t0 and s < t1]
+    inside = [w for w in words if w.has_time and w.end > t0 and w.start < t1]
+    return Words([Word(w.word, max(w.start, t0) - t0, min(w.end, t1) - t0) for w in inside])

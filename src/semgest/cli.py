@@ -193,6 +193,128 @@ def _add_audio_commands(sub) -> None:
     tts.set_defaults(func=_tts)
 
 
+def _train_tokenizer(args: argparse.Namespace) -> None:
+    from semgest.tokenizer.train import train_tokenizer
+
+    out = train_tokenizer(
+        args.data, args.output, args.preset, resume=args.resume, max_minutes=args.max_minutes,
+        quantizer=args.quantizer, transformer=False if args.no_transformer else None,
+        seed=args.seed,
+    )
+    print(f"wrote {out}")
+
+
+def _train_retriever(args: argparse.Namespace) -> None:
+    from semgest.retrieval.retriever import train_command
+
+    state = train_command(args.library, args.output, max_minutes=args.max_minutes,
+                          scheme=args.scheme)
+    print(json.dumps(state, default=str) if args.json else f"wrote {args.output}")
+
+
+def _train_generator(args: argparse.Namespace) -> None:
+    from semgest.generator.train import train_generator
+
+    out = train_generator(args.data, args.tokenizer, args.output, args.preset,
+                          resume=args.resume, max_minutes=args.max_minutes, seed=args.seed)
+    print(f"wrote {out}")
+
+
+def _eval_generator(args: argparse.Namespace) -> None:
+    from semgest.generator.evaluate import evaluate_generator
+
+    metrics = evaluate_generator(args.model, args.data)
+    print(json.dumps(metrics) if args.json else json.dumps(metrics, indent=1))
+
+
+def _eval_tokenizer(args: argparse.Namespace) -> None:
+    from semgest.tokenizer.evaluate import evaluate_tokenizer
+
+    metrics = evaluate_tokenizer(args.model, args.data, args.split, progress=not args.json)
+    print(json.dumps(metrics) if args.json else json.dumps(metrics, indent=1))
+
+
+def _eval_retriever(args: argparse.Namespace) -> None:
+    from semgest.retrieval.evaluate import eval_command
+
+    print(eval_command(args.library, args.split, backend=args.backend, mode=args.mode,
+                       model_dir=args.model, bias=args.bias, base_url=args.base_url,
+                       model_name=args.model_name, as_json=args.json, progress=not args.json))
+
+
+def _retrieve(args: argparse.Namespace) -> None:
+    from semgest.retrieval.retriever import retrieve_command
+
+    print(retrieve_command(args.text, library=args.library, backend=args.backend,
+                           mode=args.mode, model_dir=args.model, as_json=args.json,
+                           bias=args.bias, base_url=args.base_url, model_name=args.model_name))
+
+
+def _add_backend_options(parser) -> None:
+    parser.add_argument("--library", type=Path, help="library folder (default: shipped)")
+    parser.add_argument("--backend", choices=["local", "openai", "embedding"], default="local")
+    parser.add_argument("--mode", choices=["zero", "few", "finetuned"], default="zero")
+    parser.add_argument("--model", type=Path, help="fine-tuned adapter folder")
+    parser.add_argument("--bias", type=float, default=0.0, help="gesture density (logit bias)")
+    parser.add_argument("--base-url", help="OpenAI-compatible endpoint (backend openai)")
+    parser.add_argument("--model-name", help="model name at that endpoint")
+    parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
+
+
+def _add_training_commands(sub) -> None:
+    train = sub.add_parser("train", help="train a stage's model")
+    what = train.add_subparsers(dest="train_command", metavar="MODEL", required=True)
+    tok = what.add_parser("tokenizer", help="body and hand residual VQ-VAE")
+    tok.add_argument("--data", required=True, help="reader:path, e.g. seg:../shared/data/seg")
+    tok.add_argument("--preset", choices=["tiny", "demo", "paper"], default="demo")
+    tok.add_argument("-o", "--output", type=Path, required=True)
+    tok.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
+    tok.add_argument("--max-minutes", type=float, help="stop (with a checkpoint) after this")
+    tok.add_argument("--quantizer", choices=["rvq", "vq"], help="vq: one codebook (ablation)")
+    tok.add_argument("--no-transformer", action="store_true", help="convolutions only")
+    tok.add_argument("--seed", type=int)
+    tok.set_defaults(func=_train_tokenizer)
+    gen = what.add_parser("generator", help="audio-conditioned GPT over motion tokens")
+    gen.add_argument("--data", required=True, help="reader:path with audio, e.g. beat:DIR")
+    gen.add_argument("--tokenizer", type=Path, required=True, help="trained tokenizer folder")
+    gen.add_argument("--preset", choices=["tiny", "demo", "paper"], default="demo")
+    gen.add_argument("-o", "--output", type=Path, required=True)
+    gen.add_argument("--resume", action="store_true")
+    gen.add_argument("--max-minutes", type=float)
+    gen.add_argument("--seed", type=int)
+    gen.set_defaults(func=_train_generator)
+    ret = what.add_parser("retriever", help="LoRA fine-tuning of the local LLM")
+    ret.add_argument("--library", type=Path, help="library folder (default: shipped)")
+    ret.add_argument("-o", "--output", type=Path, required=True)
+    ret.add_argument("--max-minutes", type=float, default=50.0)
+    ret.add_argument("--scheme", choices=["semantic", "naive"], default="semantic")
+    ret.add_argument("--json", action="store_true")
+    ret.set_defaults(func=_train_retriever)
+
+    evaluate = sub.add_parser("eval", help="evaluate a stage's model")
+    what = evaluate.add_subparsers(dest="eval_command", metavar="MODEL", required=True)
+    tok = what.add_parser("tokenizer", help="reconstruction, jitter, code usage")
+    tok.add_argument("--model", type=Path, required=True)
+    tok.add_argument("--data", required=True)
+    tok.add_argument("--split", default="dev")
+    tok.add_argument("--json", action="store_true")
+    tok.set_defaults(func=_eval_tokenizer)
+    gen = what.add_parser("generator", help="token accuracy and perplexity per level")
+    gen.add_argument("--model", type=Path, required=True)
+    gen.add_argument("--data", required=True)
+    gen.add_argument("--json", action="store_true")
+    gen.set_defaults(func=_eval_generator)
+    ret = what.add_parser("retriever", help="identifier validity, placement F1, density")
+    _add_backend_options(ret)
+    ret.add_argument("--split", default="test")
+    ret.set_defaults(func=_eval_retriever)
+
+    retrieve = sub.add_parser("retrieve", help="insert gesture identifiers into a transcript")
+    retrieve.add_argument("text")
+    _add_backend_options(retrieve)
+    retrieve.set_defaults(func=_retrieve)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="semgest",
@@ -224,6 +346,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.set_defaults(func=_render)
     _add_library_commands(sub)
     _add_audio_commands(sub)
+    _add_training_commands(sub)
     return parser
 
 

@@ -1,0 +1,120 @@
+"""Generator and training settings, with the presets ``tiny``, ``demo`` and ``paper``."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any
+
+from semgest.audio.features import FEATURE_DIM
+from semgest.errors import SemgestError
+
+
+@dataclass(frozen=True)
+class GeneratorConfig:
+    """The network shape, plus what it must agree on with its tokenizer (R, N, token rate).
+
+    Training takes ``codebooks``, ``codebook_size``, ``fps`` and ``downsample`` from the
+    tokenizer folder, whatever the preset says; the preset's values are defaults for tests.
+    """
+
+    codebooks: int = 4  # R residual levels per part (body, hands)
+    codebook_size: int = 512  # N codes per level
+    fps: float = 60.0  # the tokenizer's motion frame rate
+    downsample: int = 8  # the tokenizer's frames per token
+    audio_dim: int = FEATURE_DIM
+    # The step that predicts tokens at step t sees audio rows t .. t + audio_lookahead; at
+    # 7.5 tokens/s, 2 rows are 0.27 s: a stroke may anticipate a stress a little, as people do.
+    audio_lookahead: int = 2
+    block_size: int = 32  # token steps the Transformer attends over (training clip <= this)
+    n_layer: int = 12
+    n_head: int = 12
+    n_embd: int = 768
+    head_hidden: int = 2  # hidden width of each level head, as a multiple of n_embd
+    dropout: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.n_embd % self.n_head:
+            raise SemgestError(f"n_embd {self.n_embd} is not divisible by n_head {self.n_head}")
+        if self.audio_lookahead < 0 or self.block_size < 2:
+            raise SemgestError("audio_lookahead must be >= 0 and block_size >= 2")
+
+    @property
+    def levels(self) -> int:
+        """2R: body levels 0..R-1, then hand levels 0..R-1, in prediction order."""
+        return 2 * self.codebooks
+
+    @property
+    def token_rate(self) -> float:
+        return self.fps / self.downsample
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> GeneratorConfig:
+        unknown = set(values) - {f.name for f in fields(cls)}
+        if unknown:
+            raise SemgestError(f"unknown generator config keys: {', '.join(sorted(unknown))}")
+        return cls(**values)
+
+
+@dataclass(frozen=True)
+class GeneratorTrainConfig:
+    clip_seconds: float = 4.0  # paired training clips (Sec. 7.1: 4 s)
+    batch_size: int = 32
+    max_steps: int = 20000
+    learning_rate: float = 3e-4
+    min_lr_ratio: float = 0.1
+    warmup_steps: int = 200
+    weight_decay: float = 0.1
+    grad_clip: float = 1.0
+    dev_clips: int = 20  # held out by clip, seeded
+    max_clips: int | None = None
+    checkpoint_every: int = 500
+    checkpoint_minutes: float = 5.0
+    log_every: int = 10
+    seed: int = 0
+    threads: int = 1  # see semgest.tokenizer.config.TrainConfig.threads
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> GeneratorTrainConfig:
+        known = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in values.items() if k in known})
+
+
+@dataclass(frozen=True)
+class GeneratorPreset:
+    model: GeneratorConfig
+    train: GeneratorTrainConfig = field(default_factory=GeneratorTrainConfig)
+
+
+PRESETS: dict[str, GeneratorPreset] = {
+    "tiny": GeneratorPreset(
+        GeneratorConfig(codebooks=2, codebook_size=16, downsample=4, audio_lookahead=1,
+                        block_size=16, n_layer=2, n_head=2, n_embd=32, head_hidden=1),
+        GeneratorTrainConfig(clip_seconds=1.0, batch_size=4, max_steps=20, learning_rate=3e-3,
+                             warmup_steps=2, weight_decay=0.0, dev_clips=1,
+                             checkpoint_every=10, log_every=2),
+    ),
+    # Matches the tokenizer's demo preset (R=4, N=256, d=4 at 60 fps: 15 tokens/s).
+    "demo": GeneratorPreset(
+        GeneratorConfig(codebooks=4, codebook_size=256, downsample=4, audio_lookahead=3,
+                        block_size=64, n_layer=4, n_head=4, n_embd=192, head_hidden=1),
+        GeneratorTrainConfig(batch_size=16, max_steps=6000, learning_rate=1e-3,
+                             warmup_steps=100, checkpoint_every=250),
+    ),
+    # Sec. 7.1: 12 layers, width 768, 4 s clips; R=4, N=512, d=8 at 60 fps (7.5 tokens/s).
+    "paper": GeneratorPreset(GeneratorConfig(), GeneratorTrainConfig()),
+}
+
+
+def get_preset(name: str, **train: Any) -> GeneratorPreset:
+    """A preset with training overrides (``None`` values are ignored)."""
+    if name not in PRESETS:
+        raise SemgestError(f"unknown generator preset {name!r}; presets: {', '.join(PRESETS)}")
+    preset = PRESETS[name]
+    overrides = {k: v for k, v in train.items() if v is not None}
+    return GeneratorPreset(preset.model, replace(preset.train, **overrides))

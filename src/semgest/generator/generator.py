@@ -1,0 +1,151 @@
+"""``GestureGenerator``: audio features in, body and hand tokens out; safetensors + JSON.
+
+A saved generator is a folder with ``config.json`` (network settings and training meta),
+``model.safetensors`` and, once trained, ``audio_stats.json`` (the feature normalisation);
+nothing in it can run code when loaded. A trained folder also holds ``tokenizer/``, a copy
+of the tokenizer whose codes it predicts, so that it decodes on its own.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from semgest.audio.features import AudioFeatureStats
+from semgest.errors import SemgestError
+from semgest.generator.config import GeneratorConfig
+from semgest.generator.model import GeneratorModel, audio_context
+from semgest.generator.sampling import SamplingStats, sample_codes
+from semgest.io_utils import atomic_path, write_text_atomic
+from semgest.tokenizer.tokenizer import Tokens
+
+FORMAT = "semgest.generator.v1"
+CONFIG_FILE = "config.json"
+WEIGHTS_FILE = "model.safetensors"
+AUDIO_STATS_FILE = "audio_stats.json"
+TOKENIZER_DIR = "tokenizer"
+
+
+def tokens_to_codes(tokens: Tokens) -> np.ndarray:
+    """``[2R, L]``: body levels then hand levels, the model's level order."""
+    return np.concatenate([np.asarray(tokens.body), np.asarray(tokens.hands)]).astype(np.int64)
+
+
+class GestureGenerator:
+    def __init__(self, config: GeneratorConfig, model: GeneratorModel | None = None,
+                 audio_stats: AudioFeatureStats | None = None, meta: dict[str, Any] | None = None):
+        self.config = config
+        self.model = model or GeneratorModel(config)
+        self.model.eval()
+        self.audio_stats = audio_stats  # None: features are taken as already normalised
+        self.meta = meta or {}
+        self.directory: Path | None = None
+
+    @property
+    def tokenizer_dir(self) -> Path | None:
+        """The tokenizer copy saved with a trained generator, if any."""
+        if self.directory is None or not (self.directory / TOKENIZER_DIR).is_dir():
+            return None
+        return self.directory / TOKENIZER_DIR
+
+    # -- persistence -----------------------------------------------------------------------
+    def save_pretrained(self, directory: str | Path, extra: dict[str, Any] | None = None) -> Path:
+        from safetensors.torch import save_file
+
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        tensors = {k: v.detach().cpu().contiguous().clone()
+                   for k, v in self.model.state_dict().items()}
+        with atomic_path(directory / WEIGHTS_FILE) as tmp:
+            save_file(tensors, str(tmp), metadata={"format": FORMAT})
+        if self.audio_stats is not None:
+            self.audio_stats.save(directory / AUDIO_STATS_FILE)
+        meta = {**self.meta, **(extra or {}), "format": FORMAT, "config": self.config.to_dict()}
+        write_text_atomic(directory / CONFIG_FILE, json.dumps(meta, indent=1) + "\n")
+        return directory
+
+    @classmethod
+    def from_pretrained(cls, directory: str | Path) -> GestureGenerator:
+        from safetensors.torch import load_file
+
+        directory = Path(directory)
+        meta = read_config(directory)
+        try:
+            config = GeneratorConfig.from_dict(meta.pop("config"))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise SemgestError(f"bad generator config ({exc})", directory / CONFIG_FILE) from None
+        meta.pop("format")
+        stats_path = directory / AUDIO_STATS_FILE
+        stats = AudioFeatureStats.load(stats_path) if stats_path.is_file() else None
+        gen = cls(config, audio_stats=stats, meta=meta)
+        weights = directory / WEIGHTS_FILE
+        if not weights.is_file():
+            raise SemgestError("model weights not found", weights)
+        try:
+            state = load_file(str(weights))
+        except Exception as exc:  # safetensors raises its own types on corrupt files
+            raise SemgestError(f"not a safetensors file ({exc})", weights) from None
+        try:
+            gen.model.load_state_dict(state)
+        except RuntimeError as exc:
+            raise SemgestError(f"weights do not match the config ({exc})", weights) from None
+        gen.model.eval()
+        gen.directory = directory
+        return gen
+
+    # -- generation ------------------------------------------------------------------------
+    def audio_context(self, audio_features: np.ndarray) -> torch.Tensor:
+        """Normalised ``[L, (k+1)A]`` model conditioning from raw ``[L, A]`` features."""
+        feats = np.asarray(audio_features, dtype=np.float32)
+        if feats.ndim != 2 or feats.shape[1] != self.config.audio_dim or len(feats) == 0:
+            raise SemgestError(f"audio features must be [L, {self.config.audio_dim}] with "
+                               f"L > 0, got {feats.shape}")
+        if self.audio_stats is not None:
+            feats = self.audio_stats.normalize(feats)
+        return audio_context(torch.from_numpy(feats)[None], self.config.audio_lookahead)[0]
+
+    def generate(self, audio_features: np.ndarray, seed_tokens: Tokens | None = None,
+                 top_k: int | None = 5, temperature: float = 1.0, seed: int = 0, *,
+                 use_cache: bool = True, carry: int | None = None,
+                 stats: SamplingStats | None = None) -> Tokens:
+        """Tokens for every row of ``audio_features`` (one row per token step, e.g. from
+        :func:`semgest.audio.features.audio_features` at ``config.token_rate``).
+
+        ``seed_tokens`` (a seed pose, e.g. the tokens of a rest pose) become the first
+        steps of the result unchanged and the sampled steps continue from them.
+        """
+        ctx = self.audio_context(audio_features)
+        seed_codes = None
+        if seed_tokens is not None and len(seed_tokens):
+            seed_codes = torch.from_numpy(tokens_to_codes(seed_tokens))
+            self._check_codes(seed_codes)
+        self.model.eval()
+        codes = sample_codes(self.model, ctx, seed_codes, top_k=top_k, temperature=temperature,
+                             seed=seed, use_cache=use_cache, carry=carry, stats=stats).numpy()
+        r, cfg = self.config.codebooks, self.config
+        return Tokens(codes[:r].copy(), codes[r:].copy(), len(ctx) * cfg.downsample, cfg.fps)
+
+    def _check_codes(self, codes: torch.Tensor) -> None:
+        cfg = self.config
+        if codes.ndim != 2 or codes.shape[0] != cfg.levels:
+            raise SemgestError(f"seed tokens need {cfg.codebooks} levels per part, got "
+                               f"{codes.shape[0] // 2}")
+        if codes.numel() and (codes.min() < 0 or codes.max() >= cfg.codebook_size):
+            raise SemgestError(f"seed tokens must lie in [0, {cfg.codebook_size})")
+
+
+def read_config(directory: Path) -> dict[str, Any]:
+    path = directory / CONFIG_FILE
+    if not path.is_file():
+        raise SemgestError("not a generator folder (no config.json)", directory)
+    try:
+        meta = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise SemgestError(f"invalid JSON ({exc.msg})", path, f"line {exc.lineno}") from None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        raise SemgestError(f"not a {FORMAT} config", path)
+    return meta

@@ -1,0 +1,143 @@
+"""Tokenizer and training settings, with the presets ``tiny``, ``demo`` and ``paper``."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any
+
+from semgest.errors import SemgestError
+
+QUANTIZERS = ("rvq", "vq")
+
+
+@dataclass(frozen=True)
+class TokenizerConfig:
+    """One network shape, used for both parts (body and hands) of the tokenizer."""
+
+    fps: float = 60.0
+    downsample: int = 8  # d: frames per token, a power of two
+    width: int = 512  # channels of the convolutions and Transformer layers
+    code_dim: int = 512  # C: size of a latent / codebook vector
+    res_blocks: int = 2  # residual conv blocks per resolution level
+    transformer_layers: int = 1  # 0: convolutions only (the ``--no-transformer`` ablation)
+    heads: int = 8
+    # Attention sees tokens at most this far away, so that a long motion at inference time
+    # meets the same context size as a 2 s training window.
+    attention_radius: int = 16
+    dropout: float = 0.0
+    quantizer: str = "rvq"  # "vq": a single codebook (the ablation of Sec. 7.5)
+    num_quantizers: int = 4  # R (forced to 1 for "vq")
+    codebook_size: int = 512  # N
+    ema_decay: float = 0.99
+    kmeans_iters: int = 10
+    dead_code_ratio: float = 0.1  # a code used less than this x the mean usage is replaced
+    # Eq. 5: w1 pose, w2 velocity and acceleration, w3 commitment, w4 codebook (EMA here).
+    w_pose: float = 1.0
+    w_velocity: float = 1.0
+    w_acceleration: float = 1.0
+    w_commitment: float = 0.02
+    w_codebook: float = 1.0
+    w_positions: float = 0.0  # optional FK term, L1 on joint positions in cm
+
+    def __post_init__(self) -> None:
+        d = self.downsample
+        if d < 1 or d & (d - 1):
+            raise SemgestError(f"downsample must be a power of two, got {d}")
+        if self.quantizer not in QUANTIZERS:
+            raise SemgestError(f"quantizer must be one of {QUANTIZERS}, got {self.quantizer!r}")
+        if self.width % self.heads:
+            raise SemgestError(f"width {self.width} is not divisible by heads {self.heads}")
+
+    @property
+    def levels(self) -> int:
+        """Number of stride-2 stages that make up the downsampling."""
+        return self.downsample.bit_length() - 1
+
+    @property
+    def codebooks(self) -> int:
+        return 1 if self.quantizer == "vq" else self.num_quantizers
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> TokenizerConfig:
+        known = {f.name for f in fields(cls)}
+        unknown = set(values) - known
+        if unknown:
+            raise SemgestError(f"unknown tokenizer config keys: {', '.join(sorted(unknown))}")
+        return cls(**values)
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    window_seconds: float = 2.0  # training clip length (Sec. 7.1: 2 s)
+    batch_size: int = 64
+    max_steps: int = 20000
+    learning_rate: float = 2e-4
+    min_lr_ratio: float = 0.1
+    warmup_steps: int = 200
+    weight_decay: float = 0.0
+    grad_clip: float = 1.0
+    dev_clips: int = 44  # held out by clip, seeded
+    max_clips: int | None = None  # use only this many clips (tests)
+    checkpoint_every: int = 500  # steps
+    checkpoint_minutes: float = 5.0  # also checkpoint at least this often
+    log_every: int = 10
+    seed: int = 0
+    # One thread per process: on a shared, busy CPU, OpenMP's second thread mostly waits at
+    # barriers (measured 2-3x slower per step with two threads at load 4 on 2 cores).
+    threads: int = 1
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> TrainConfig:
+        known = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in values.items() if k in known})
+
+
+@dataclass(frozen=True)
+class Preset:
+    model: TokenizerConfig
+    train: TrainConfig = field(default_factory=TrainConfig)
+
+
+PRESETS: dict[str, Preset] = {
+    "tiny": Preset(
+        TokenizerConfig(
+            downsample=4, width=32, code_dim=16, res_blocks=1, heads=2, attention_radius=8,
+            num_quantizers=2, codebook_size=16, kmeans_iters=2,
+        ),
+        TrainConfig(
+            window_seconds=1.0, batch_size=4, max_steps=20, learning_rate=1e-3, warmup_steps=2,
+            dev_clips=2, checkpoint_every=10, log_every=2,
+        ),
+    ),
+    "demo": Preset(
+        TokenizerConfig(
+            downsample=4, width=128, code_dim=64, res_blocks=2, heads=4, attention_radius=16,
+            num_quantizers=4, codebook_size=256, w_positions=0.02,
+        ),
+        TrainConfig(batch_size=16, max_steps=5000, learning_rate=1e-3, warmup_steps=100,
+                    checkpoint_every=250),
+    ),
+    "paper": Preset(TokenizerConfig(), TrainConfig()),
+}
+
+
+def get_preset(
+    name: str, quantizer: str | None = None, transformer: bool | None = None, **train: Any
+) -> Preset:
+    """A preset with the ablation switches and training overrides applied."""
+    if name not in PRESETS:
+        raise SemgestError(f"unknown preset {name!r}; presets: {', '.join(PRESETS)}")
+    preset = PRESETS[name]
+    model = preset.model
+    if quantizer is not None:
+        model = replace(model, quantizer=quantizer)
+    if transformer is False:
+        model = replace(model, transformer_layers=0)
+    overrides = {k: v for k, v in train.items() if v is not None}
+    return Preset(model, replace(preset.train, **overrides))

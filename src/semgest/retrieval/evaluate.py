@@ -1,0 +1,101 @@
+"""Retrieval metrics (``semgest eval retriever``).
+
+- valid-identifier rate: tags naming a real gesture with its own label / all tags (the
+  paper's Accuracy, App. B); 100% by construction for constrained decoding.
+- placement precision / recall / F1: a predicted placement is right when the reference has
+  the same gesture within one word of it (each reference matched once).
+- sentence label F1: per sentence, F1 of the *sets* of gestures, ignoring position, averaged
+  over sentences that have a gesture in the reference or the prediction.
+- gestures per 100 words, predicted vs reference; latency per 100 words.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+TOLERANCE = 1  # words
+
+
+def placement_counts(predicted: list[tuple[int, str]], reference: list[tuple[int, str]],
+                     tolerance: int = TOLERANCE) -> int:
+    """How many predictions match a distinct reference placement (same gesture, +-1 word)."""
+    unused = list(reference)
+    hits = 0
+    for index, gid in sorted(predicted):
+        match = next((r for r in sorted(unused, key=lambda r: abs(r[0] - index))
+                      if r[1] == gid and abs(r[0] - index) <= tolerance), None)
+        if match is not None:
+            unused.remove(match)
+            hits += 1
+    return hits
+
+
+def set_f1(predicted: set[str], reference: set[str]) -> float:
+    if not predicted and not reference:
+        return 1.0
+    return 2 * len(predicted & reference) / (len(predicted) + len(reference))
+
+
+def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = True) -> dict:
+    """Run ``retriever`` over ``examples``; the metrics as one flat dict (plus outputs)."""
+    from tqdm import tqdm
+
+    tp = n_pred = n_ref = words = tags = exact = repairs = 0
+    seconds = 0.0
+    label_f1s, outputs = [], []
+    started = time.perf_counter()
+    for example in tqdm(examples, disable=not progress, desc="eval"):
+        out = retriever.retrieve(example.text)
+        predicted = [(p.word_index, p.gesture_id) for p in out.placements]
+        tp += placement_counts(predicted, example.gestures)
+        n_pred, n_ref, words = n_pred + len(predicted), n_ref + len(example.gestures), words + len(
+            example.words)
+        tags, exact, repairs = tags + out.tags, exact + out.exact, repairs + out.repairs
+        seconds += out.seconds
+        pred_set, ref_set = {g for _, g in predicted}, {g for _, g in example.gestures}
+        if pred_set or ref_set:
+            label_f1s.append(set_f1(pred_set, ref_set))
+        if keep_outputs:
+            outputs.append({"id": example.id, "text": example.text, "answer": out.answer,
+                            "reference": example.gestures, "predicted": predicted})
+    precision, recall = tp / max(1, n_pred), tp / max(1, n_ref)
+    return {
+        "sentences": len(examples), "words": words,
+        "valid_identifier_rate": exact / tags if tags else 1.0,
+        "tags": tags, "repairs": repairs,
+        "placement_precision": precision, "placement_recall": recall,
+        "placement_f1": 2 * precision * recall / max(1e-9, precision + recall),
+        "sentence_label_f1": sum(label_f1s) / max(1, len(label_f1s)),
+        "gestures_per_100_words": 100 * n_pred / max(1, words),
+        "reference_gestures_per_100_words": 100 * n_ref / max(1, words),
+        "latency_s_per_100_words": 100 * seconds / max(1, words),
+        "wall_s": time.perf_counter() - started,
+        "outputs": outputs,
+    }
+
+
+def eval_command(library=None, split: str = "test", *, backend: str = "local",
+                 mode: str = "zero", model_dir=None, bias: float = 0.0,
+                 base_url: str | None = None, model_name: str | None = None,
+                 limit: int | None = None, as_json: bool = True, progress: bool = False) -> str:
+    """``semgest eval retriever --library L --split test [--backend B] [--mode M]
+    [--model DIR] --json``: one JSON object of the metrics (outputs left out), or a table."""
+    from semgest.retrieval.corpus import examples_for
+    from semgest.retrieval.retriever import make_retriever, resolve_library
+
+    lib = resolve_library(library)
+    retriever = make_retriever(lib, backend, mode, model_dir, bias=bias, base_url=base_url,
+                               model_name=model_name)
+    if backend == "embedding":
+        from semgest.retrieval.embedding_baseline import fit_threshold
+
+        fit_threshold(retriever, examples_for(lib, "dev"))
+    examples = examples_for(lib, split)[:limit]
+    metrics = evaluate(retriever, examples, progress=progress, keep_outputs=False)
+    metrics.pop("outputs")
+    metrics.update(backend=backend, mode=mode, split=split)
+    if as_json:
+        return json.dumps(metrics)
+    return "\n".join(f"{k:34s} {v:.3f}" if isinstance(v, float) else f"{k:34s} {v}"
+                     for k, v in metrics.items())

@@ -1,0 +1,194 @@
+"""LoRA fine-tuning of the local retriever (``semgest train retriever``).
+
+Each training row is the same prompt the decoder uses, and the loss is on the answer's
+tokens only (the annotated transcript and the closing ``<|im_end|>``). The instruction
+prefix with the library listing (~1000 tokens) is identical for every row, so its KV
+state is computed once by the *base* model (adapter off) and every batch attends to it;
+the decoder does the same at inference, so training and decoding see the same thing, and a
+step costs the ~50 tokens of one sentence instead of ~1100.
+
+The adapter is written with peft as ``adapter_model.safetensors`` + ``adapter_config.json``
+and our ``retriever.json`` (library, identifiers, progress); a run stopped by
+``max_minutes`` or killed resumes from the last checkpoint (weights and step; the Adam
+moments restart).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import random
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import torch
+
+from semgest.io_utils import write_text_atomic
+from semgest.retrieval.constrained import fresh_cache, unwrap
+from semgest.retrieval.corpus import Example
+from semgest.retrieval.task import Catalog, answer_segments, prompt_middle, prompt_prefix
+
+STATE_FILE = "retriever.json"
+TARGETS = ["q_proj", "k_proj", "v_proj", "o_proj", "gate_proj", "up_proj", "down_proj"]
+
+
+@dataclass
+class TrainConfig:
+    epochs: float = 4.0
+    batch_size: int = 8
+    lr: float = 1e-3
+    rank: int = 16
+    alpha: int = 32
+    dropout: float = 0.05
+    max_minutes: float = 50.0
+    checkpoint_every: int = 20  # steps
+    seed: int = 0
+    scheme: str = "semantic"
+
+
+def encode_row(example: Example, catalog: Catalog, tokenizer) -> tuple[list[int], list[int]]:
+    """``(input_ids, labels)`` of the part after the prefix; -100 marks the prompt."""
+    def enc(text):
+        return tokenizer.encode(text, add_special_tokens=False)
+
+    prompt = enc(example.text + prompt_middle())
+    answer = [t for s in answer_segments(example.words, example.gestures, catalog) for t in enc(s)]
+    answer.append(tokenizer.convert_tokens_to_ids("<|im_end|>"))
+    return prompt + answer, [-100] * len(prompt) + answer
+
+
+def batches(rows, batch_size: int, rng: random.Random):
+    """Shuffled batches of rows of similar length (less padding)."""
+    order = sorted(range(len(rows)), key=lambda i: (len(rows[i][0]), rng.random()))
+    groups = [order[i:i + batch_size] for i in range(0, len(order), batch_size)]
+    rng.shuffle(groups)
+    return [[rows[i] for i in g] for g in groups]
+
+
+def collate(group, pad_id: int):
+    width = max(len(ids) for ids, _ in group)
+    ids = torch.full((len(group), width), pad_id)
+    labels = torch.full((len(group), width), -100)
+    mask = torch.zeros((len(group), width), dtype=torch.long)
+    for row, (x, y) in enumerate(group):
+        ids[row, :len(x)], labels[row, :len(y)], mask[row, :len(x)] = (
+            torch.tensor(x), torch.tensor(y), 1)
+    return ids, labels, mask
+
+
+def answer_loss(model, prefix_kv, ids, labels, mask) -> torch.Tensor:
+    """Cross-entropy of the answer tokens; logits only where a label is."""
+    lm = unwrap(model)
+    batch, prefix_len = ids.shape[0], prefix_kv[0][0].shape[2]
+    full_mask = torch.cat([torch.ones(batch, prefix_len, dtype=torch.long), mask], dim=1)
+    hidden = lm.model(input_ids=ids, attention_mask=full_mask,
+                      past_key_values=fresh_cache(prefix_kv, batch), use_cache=True,
+                      cache_position=torch.arange(prefix_len, prefix_len + ids.shape[1])
+                      ).last_hidden_state
+    target = labels[:, 1:]
+    keep = target != -100
+    logits = lm.lm_head(hidden[:, :-1][keep])
+    return torch.nn.functional.cross_entropy(logits, target[keep])
+
+
+def base_prefix_kv(model, tokenizer, catalog: Catalog):
+    """The instruction prefix's KV state from the base model (adapter off)."""
+    from transformers import DynamicCache
+
+    ids = torch.tensor([tokenizer.encode(prompt_prefix(catalog), add_special_tokens=False)])
+    cache = DynamicCache()
+    with torch.no_grad(), model.disable_adapter():
+        unwrap(model).model(input_ids=ids, past_key_values=cache, use_cache=True)
+    return [(layer.keys, layer.values) for layer in cache.layers]
+
+
+def train_lora(model, tokenizer, catalog: Catalog, examples: list[Example], out_dir, *,
+               config: TrainConfig | None = None, progress: bool = True,
+               extra_state: dict | None = None) -> dict:
+    """Fine-tune ``model`` (a plain causal LM) with LoRA; returns the final state dict."""
+    from peft import LoraConfig, PeftModel, get_peft_model
+    from tqdm import tqdm
+
+    config = config or TrainConfig()
+    out_dir = Path(out_dir)
+    state = _read_state(out_dir)
+    torch.manual_seed(config.seed)
+    if state and (out_dir / "adapter_model.safetensors").is_file():
+        model = PeftModel.from_pretrained(model, out_dir, is_trainable=True)
+    else:
+        lora = LoraConfig(r=config.rank, lora_alpha=config.alpha, lora_dropout=config.dropout,
+                          target_modules=TARGETS, task_type="CAUSAL_LM")
+        model = get_peft_model(model, lora)
+        state = {"step": 0, "losses": []}
+    rows = [encode_row(e, catalog, tokenizer) for e in examples]
+    steps_per_epoch = math.ceil(len(rows) / config.batch_size)
+    total = max(1, int(config.epochs * steps_per_epoch))
+    prefix_kv = base_prefix_kv(model, tokenizer, catalog)
+    trainable = [p for p in model.parameters() if p.requires_grad]
+    optimizer = torch.optim.AdamW(trainable, lr=config.lr, weight_decay=0.0)
+    budget, began = 60 * config.max_minutes, time.monotonic()
+    deadline = began + budget
+
+    def progress_made(_) -> float:  # steps or time, whichever runs out first, so the
+        return max(state["step"] / total, (time.monotonic() - began) / budget)  # lr decays
+
+    schedule = torch.optim.lr_scheduler.LambdaLR(
+        optimizer, lambda s: _lr_factor(progress_made(s), state["step"], total))
+    pad = tokenizer.convert_tokens_to_ids("<|im_end|>")
+    model.train()
+    bar = tqdm(total=total, initial=state["step"], disable=not progress, desc="lora")
+    while state["step"] < total and time.monotonic() < deadline:
+        epoch = state["step"] // steps_per_epoch
+        groups = batches(rows, config.batch_size, random.Random(config.seed + epoch))
+        for group in groups[state["step"] % steps_per_epoch:]:
+            loss = answer_loss(model, prefix_kv, *collate(group, pad))
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(trainable, 1.0)
+            optimizer.step()
+            schedule.step()
+            optimizer.zero_grad(set_to_none=True)
+            state["step"] += 1
+            state["losses"].append(round(loss.item(), 4))
+            bar.update(1)
+            bar.set_postfix(loss=f"{loss.item():.3f}")
+            if state["step"] % config.checkpoint_every == 0:
+                _checkpoint(model, out_dir, state, config, extra_state)
+            if state["step"] >= total or time.monotonic() >= deadline:
+                break
+    bar.close()
+    state["finished"] = state["step"] >= total
+    _checkpoint(model, out_dir, state, config, extra_state)
+    model.eval()
+    return state
+
+
+def _lr_factor(done: float, step: int, total: int) -> float:
+    """Linear warm-up over the first steps, then a cosine over the fraction ``done``."""
+    warmup = max(1, min(10, total // 20))
+    if step < warmup:
+        return (step + 1) / warmup
+    return 0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * min(1.0, done)))
+
+
+def _read_state(out_dir: Path) -> dict | None:
+    path = out_dir / STATE_FILE
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _checkpoint(model, out_dir: Path, state: dict, config: TrainConfig, extra: dict | None):
+    """peft writes adapter safetensors + JSON config; the state file last, so a state
+    file always describes weights that are on disk."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    model.save_pretrained(out_dir, safe_serialization=True)
+    record = {**state, "config": asdict(config), **(extra or {})}
+    write_text_atomic(out_dir / STATE_FILE, json.dumps(record, indent=1))
+
+
+def read_adapter_state(model_dir) -> dict:
+    state = _read_state(Path(model_dir))
+    if state is None:
+        from semgest.errors import SemgestError
+
+        raise SemgestError(f"no {STATE_FILE} here: not a trained retriever", model_dir)
+    return state

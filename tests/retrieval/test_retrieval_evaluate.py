@@ -1,0 +1,40 @@
+from semgest.retrieval.corpus import Example
+from semgest.retrieval.evaluate import evaluate, placement_counts, set_f1
+from semgest.retrieval.retriever import Retrieved
+from semgest.retrieval.task import Placement
+
+
+def test_placement_within_one_word_and_once_each():
+    ref = [(3, "big"), (8, "no")]
+    assert placement_counts([(4, "big"), (8, "no")], ref) == 2
+    assert placement_counts([(5, "big")], ref) == 0  # two words off
+    assert placement_counts([(3, "no")], ref) == 0  # wrong gesture
+    assert placement_counts([(2, "big"), (3, "big")], ref) == 1  # one reference, one hit
+
+
+def test_set_f1():
+    assert set_f1(set(), set()) == 1.0
+    assert set_f1({"a", "b"}, {"a"}) == 2 / 3
+
+
+class Scripted:
+    def __init__(self, outputs):
+        self.outputs = outputs
+
+    def retrieve(self, text):
+        placed = self.outputs[text]
+        words = text.split()
+        return Retrieved([Placement(i, words[i], g, g.upper()) for i, g in placed], text,
+                         seconds=0.1, tags=len(placed) + 1, exact=len(placed))
+
+
+def test_metrics():
+    examples = [Example("1", "test", "a b c d e f g h i j", [(2, "big"), (7, "no")]),
+                Example("2", "test", "k l m n o p q r s t", [])]
+    scripted = Scripted({examples[0].text: [(3, "big")], examples[1].text: [(1, "no")]})
+    m = evaluate(scripted, examples)
+    assert m["placement_precision"] == 0.5 and m["placement_recall"] == 0.5
+    assert m["gestures_per_100_words"] == 10.0 == m["reference_gestures_per_100_words"]
+    assert m["valid_identifier_rate"] == 0.5  # 2 exact of 4 tags
+    assert abs(m["sentence_label_f1"] - (2 / 3 + 0) / 2) < 1e-9
+    assert abs(m["latency_s_per_100_words"] - 1.0) < 1e-9

@@ -24,6 +24,7 @@ from semgest.library.library import Library
 from semgest.motion.motion import Motion
 
 STROKE_SECONDS = 1.0
+CACHE_VERSION = 2  # bump when what an entry holds or how it is cropped changes
 PARTS = ("body", "hands")
 
 
@@ -118,7 +119,7 @@ class TokenLibrary:
 
     def _cache_path(self, gesture_id: str, index: int) -> Path:
         clip = self.library.get(gesture_id).clips[index]
-        digest = hashlib.sha256(f"{gesture_id}/{index}/{self.seconds}".encode())
+        digest = hashlib.sha256(f"v{CACHE_VERSION}/{gesture_id}/{index}/{self.seconds}".encode())
         digest.update(clip.model_dump_json().encode())
         source = self.library.clip_path(clip)
         if not source.is_file():
@@ -129,9 +130,11 @@ class TokenLibrary:
 
 
 def _crop(motion: Motion, window: tuple[float, float]) -> Motion:
+    # Length from the window's duration, not from rounding both ends, so that every
+    # stroke of a library has the same number of frames and hence of tokens.
     start = round(window[0] * motion.fps)
-    stop = max(start + 1, round(window[1] * motion.fps))
-    return motion.slice(start, min(stop, motion.num_frames))
+    length = max(1, round((window[1] - window[0]) * motion.fps))
+    return motion.slice(start, min(start + length, motion.num_frames))
 
 
 def _write_entry(path: Path, entry: StrokeTokens) -> None:

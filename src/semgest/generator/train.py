@@ -45,8 +45,7 @@ from semgest.tokenizer import GestureTokenizer
 from semgest.tokenizer.train import (
     TrainState,
     WindowSampler,
-    _append_jsonl,
-    _time_fraction,
+    append_jsonl,
     find_checkpoint,
     learning_rate,
     mean_across_ranks,
@@ -54,6 +53,7 @@ from semgest.tokenizer.train import (
     save_checkpoint,
     setup_distributed,
     split_clips,
+    time_fraction,
 )
 
 LOG_FILE = "train_log.jsonl"
@@ -281,7 +281,7 @@ def train_generator(
     last_ckpt, elapsed_before = run_start, state.elapsed_seconds
     bar = _progress_bar(tcfg.max_steps, state.step, enabled=progress and rank == 0)
     while state.step < tcfg.max_steps:
-        time_used = _time_fraction(run_start, deadline)  # one decision for all ranks
+        time_used = time_fraction(run_start, deadline)  # one decision for all ranks
         if time_used >= 1.0:
             break
         lr = learning_rate(state.step, tcfg, time_used)
@@ -301,7 +301,7 @@ def train_generator(
             record = {"step": state.step, "elapsed_seconds": round(state.elapsed_seconds, 2),
                       "lr": lr, "loss": mean_across_ranks(float(loss.detach()))}
             if rank == 0:
-                _append_jsonl(out_dir / LOG_FILE, record)
+                append_jsonl(out_dir / LOG_FILE, record)
                 bar.set_postfix(loss=f"{record['loss']:.4f}")
         bar.update(1)
         due = (state.step % tcfg.checkpoint_every == 0

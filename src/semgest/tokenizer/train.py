@@ -303,7 +303,7 @@ def train_tokenizer(
     log_path = out_dir / LOG_FILE
     while state.step < tcfg.max_steps:
         # One decision for all ranks: a rank that stopped alone would hang the others.
-        time_used = _time_fraction(run_start, deadline)
+        time_used = time_fraction(run_start, deadline)
         if time_used >= 1.0:
             break
         lr = learning_rate(state.step, tcfg, time_used)
@@ -327,7 +327,7 @@ def train_tokenizer(
             record = _log_record(state, lr, terms, usage)
             record["loss"] = mean_across_ranks(record["loss"])
             if rank == 0:
-                _append_jsonl(log_path, record)
+                append_jsonl(log_path, record)
                 use = record["code_usage"]
                 bar.set_postfix(loss=f"{record['loss']:.4f}",
                                 use=f"b{min(use['body']):.2f}/h{min(use['hands']):.2f}")
@@ -349,7 +349,7 @@ def train_tokenizer(
     return out_dir
 
 
-def _time_fraction(start: float, deadline: float) -> float:
+def time_fraction(start: float, deadline: float) -> float:
     if math.isinf(deadline):
         return 0.0
     fraction = (time.monotonic() - start) / (deadline - start)
@@ -375,7 +375,7 @@ def _log_record(state: TrainState, lr: float, terms: dict, usage: CodeUsage) -> 
     }
 
 
-def _append_jsonl(path: Path, record: dict[str, Any]) -> None:
+def append_jsonl(path: Path, record: dict[str, Any]) -> None:
     with path.open("a", encoding="utf-8") as f:
         f.write(json.dumps(record) + "\n")
 

@@ -2,20 +2,23 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from semgest.audio.features import FEATURE_DIM
+from semgest.config_io import DictConfig
 from semgest.errors import SemgestError
 
 
 @dataclass(frozen=True)
-class GeneratorConfig:
+class GeneratorConfig(DictConfig):
     """The network shape, plus what it must agree on with its tokenizer (R, N, token rate).
 
     Training takes ``codebooks``, ``codebook_size``, ``fps`` and ``downsample`` from the
     tokenizer folder, whatever the preset says; the preset's values are defaults for tests.
     """
+
+    KIND = "generator"
 
     codebooks: int = 4  # R residual levels per part (body, hands)
     codebook_size: int = 512  # N codes per level
@@ -47,19 +50,11 @@ class GeneratorConfig:
     def token_rate(self) -> float:
         return self.fps / self.downsample
 
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, values: dict[str, Any]) -> GeneratorConfig:
-        unknown = set(values) - {f.name for f in fields(cls)}
-        if unknown:
-            raise SemgestError(f"unknown generator config keys: {', '.join(sorted(unknown))}")
-        return cls(**values)
-
 
 @dataclass(frozen=True)
-class GeneratorTrainConfig:
+class GeneratorTrainConfig(DictConfig):
+    STRICT = False  # old checkpoints resume with newer code
+
     clip_seconds: float = 4.0  # paired training clips (Sec. 7.1: 4 s)
     batch_size: int = 32
     max_steps: int = 20000
@@ -75,14 +70,6 @@ class GeneratorTrainConfig:
     log_every: int = 10
     seed: int = 0
     threads: int = 1  # see semgest.tokenizer.config.TrainConfig.threads
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, values: dict[str, Any]) -> GeneratorTrainConfig:
-        known = {f.name for f in fields(cls)}
-        return cls(**{k: v for k, v in values.items() if k in known})
 
 
 @dataclass(frozen=True)

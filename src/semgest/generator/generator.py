@@ -16,6 +16,7 @@ import numpy as np
 import torch
 
 from semgest.audio.features import AudioFeatureStats
+from semgest.config_io import CONFIG_FILE, read_model_config
 from semgest.errors import SemgestError
 from semgest.generator.config import GeneratorConfig
 from semgest.generator.model import GeneratorModel, audio_context
@@ -24,7 +25,6 @@ from semgest.io_utils import atomic_path, write_text_atomic
 from semgest.tokenizer.tokenizer import Tokens
 
 FORMAT = "semgest.generator.v1"
-CONFIG_FILE = "config.json"
 WEIGHTS_FILE = "model.safetensors"
 AUDIO_STATS_FILE = "audio_stats.json"
 TOKENIZER_DIR = "tokenizer"
@@ -139,13 +139,4 @@ class GestureGenerator:
 
 
 def read_config(directory: Path) -> dict[str, Any]:
-    path = directory / CONFIG_FILE
-    if not path.is_file():
-        raise SemgestError("not a generator folder (no config.json)", directory)
-    try:
-        meta = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise SemgestError(f"invalid JSON ({exc.msg})", path, f"line {exc.lineno}") from None
-    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-        raise SemgestError(f"not a {FORMAT} config", path)
-    return meta
+    return read_model_config(directory, FORMAT, "generator")

@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
+from semgest.config_io import DictConfig
 from semgest.errors import SemgestError
 
 QUANTIZERS = ("rvq", "vq")
 
 
 @dataclass(frozen=True)
-class TokenizerConfig:
+class TokenizerConfig(DictConfig):
     """One network shape, used for both parts (body and hands) of the tokenizer."""
+
+    KIND = "tokenizer"
 
     fps: float = 60.0
     downsample: int = 8  # d: frames per token, a power of two
@@ -57,20 +60,11 @@ class TokenizerConfig:
     def codebooks(self) -> int:
         return 1 if self.quantizer == "vq" else self.num_quantizers
 
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, values: dict[str, Any]) -> TokenizerConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = set(values) - known
-        if unknown:
-            raise SemgestError(f"unknown tokenizer config keys: {', '.join(sorted(unknown))}")
-        return cls(**values)
-
 
 @dataclass(frozen=True)
-class TrainConfig:
+class TrainConfig(DictConfig):
+    STRICT = False  # old checkpoints resume with newer code
+
     window_seconds: float = 2.0  # training clip length (Sec. 7.1: 2 s)
     batch_size: int = 64
     max_steps: int = 20000
@@ -88,14 +82,6 @@ class TrainConfig:
     # One thread per process: on a shared, busy CPU, OpenMP's second thread mostly waits at
     # barriers (measured 2-3x slower per step with two threads at load 4 on 2 cores).
     threads: int = 1
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, values: dict[str, Any]) -> TrainConfig:
-        known = {f.name for f in fields(cls)}
-        return cls(**{k: v for k, v in values.items() if k in known})
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from semgest.config_io import CONFIG_FILE, read_model_config
 from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path, write_text_atomic
 from semgest.motion.features import (
@@ -33,7 +34,6 @@ from semgest.tokenizer.config import TokenizerConfig
 from semgest.tokenizer.model import PARTS, PartKinematics, TokenizerModel
 
 FORMAT = "semgest.tokenizer.v1"
-CONFIG_FILE = "config.json"
 WEIGHTS_FILE = "model.safetensors"
 STATS_FILE = "feature_stats.safetensors"
 
@@ -261,13 +261,4 @@ class GestureTokenizer:
 
 
 def read_config(directory: Path) -> dict[str, Any]:
-    path = directory / CONFIG_FILE
-    if not path.is_file():
-        raise SemgestError("not a tokenizer folder (no config.json)", directory)
-    try:
-        meta = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise SemgestError(f"invalid JSON ({exc.msg})", path, f"line {exc.lineno}") from None
-    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-        raise SemgestError(f"not a {FORMAT} config", path)
-    return meta
+    return read_model_config(directory, FORMAT, "tokenizer")

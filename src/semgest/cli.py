@@ -315,6 +315,65 @@ def _add_training_commands(sub) -> None:
     retrieve.set_defaults(func=_retrieve)
 
 
+def _synth_options(args: argparse.Namespace):
+    from semgest.pipeline import SynthOptions
+
+    return SynthOptions(semantic=not args.no_semantic, beat_snap=not args.no_beat_snap,
+                        blend=not args.hard_replace, seed=args.seed, retriever=args.retriever,
+                        density_bias=args.density)
+
+
+def _synth(args: argparse.Namespace) -> None:
+    from semgest.pipeline import synth_command
+
+    if args.transcript is not None and args.text is not None:
+        raise SemgestError("give --transcript or --text, not both")
+    print(synth_command(args.audio, args.output, transcript=args.transcript, text=args.text,
+                        model_dir=args.model, library=args.library,
+                        options=_synth_options(args), video=not args.no_video,
+                        viewer=not args.no_viewer, as_json=args.json,
+                        progress=not args.json))
+
+
+def _demo(args: argparse.Namespace) -> None:
+    from semgest.pipeline import demo_command
+
+    print(demo_command(args.output, video=not args.no_video, viewer=not args.no_viewer,
+                       seed=args.seed))
+
+
+def _add_synthesis_commands(sub) -> None:
+    synth = sub.add_parser("synth", help="speech (+ transcript) to gesture animation")
+    synth.add_argument("audio", type=Path, help="speech recording (wav, flac, ogg)")
+    synth.add_argument("--transcript", type=Path,
+                       help="TextGrid, JSON words, SRT/VTT, or plain text (force-aligned)")
+    synth.add_argument("--text", help="the words spoken (force-aligned to the audio)")
+    synth.add_argument("-o", "--output", type=Path, help="result folder (default synth-NAME)")
+    synth.add_argument("--library", type=Path, help="gesture library (default: shipped)")
+    synth.add_argument("--model", type=Path, help="model folder (default: the packaged demo)")
+    synth.add_argument("--seed", type=int, default=0)
+    synth.add_argument("--no-semantic", action="store_true",
+                       help="ablation: rhythmic gestures only")
+    synth.add_argument("--no-beat-snap", action="store_true",
+                       help="ablation: merge at the trigger word's midpoint, not its beat")
+    synth.add_argument("--hard-replace", action="store_true",
+                       help="ablation: replace the tokens without the weighted blend")
+    synth.add_argument("--retriever", choices=["local", "embedding", "openai"],
+                       default="local")
+    synth.add_argument("--density", type=float, default=0.0,
+                       help="gesture density bias (local retriever; > 0 places more)")
+    synth.add_argument("--no-video", action="store_true", help="skip preview.mp4")
+    synth.add_argument("--no-viewer", action="store_true", help="skip viewer.html")
+    synth.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    synth.set_defaults(func=_synth)
+    demo = sub.add_parser("demo", help="the packaged models on a bundled sample speech")
+    demo.add_argument("-o", "--output", type=Path, default=Path("semgest-demo"))
+    demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--no-video", action="store_true")
+    demo.add_argument("--no-viewer", action="store_true")
+    demo.set_defaults(func=_demo)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="semgest",
@@ -322,6 +381,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    _add_synthesis_commands(sub)
 
     motion = sub.add_parser("motion", help="inspect and convert motion files (BVH, SMPL-X npz)")
     motion_sub = motion.add_subparsers(dest="motion_command", metavar="ACTION", required=True)

@@ -36,6 +36,8 @@ from semgest.tokenizer.model import PARTS, PartKinematics, TokenizerModel
 FORMAT = "semgest.tokenizer.v1"
 WEIGHTS_FILE = "model.safetensors"
 STATS_FILE = "feature_stats.safetensors"
+DECODE_WINDOW = 512  # token steps per decoder pass for long motion
+DECODE_CONTEXT = 64  # steps of context on each side of a window
 
 
 @dataclass
@@ -240,11 +242,26 @@ class GestureTokenizer:
             raise SemgestError(f"body and hand latents need equal, non-zero lengths: {lengths}")
         full = np.zeros((lengths["body"] * self.config.downsample, len(self.stats.mean)))
         for p in PARTS:
-            z = torch.as_tensor(np.asarray(latents[p]), dtype=torch.float32)[None]
-            full[:, self.layouts[p].columns] = self.model.part(p).decoder(z)[0].numpy()
+            z = torch.as_tensor(np.asarray(latents[p]), dtype=torch.float32)
+            full[:, self.layouts[p].columns] = self._decode_windows(p, z)
         full = full[:num_frames] if num_frames else full
         return features_to_motion(self.stats.denormalize(full), self.skeleton, self.config.fps,
                                   origin)
+
+    def _decode_windows(self, part: str, z: torch.Tensor) -> np.ndarray:
+        """Decoder output ``[L * d, F]`` from latents ``[L, C]``, in windows of
+        ``DECODE_WINDOW`` steps that each see ``DECODE_CONTEXT`` steps either side (beyond the
+        decoder's local attention and convolutions), so memory stays bounded for any length
+        and the result matches a single pass."""
+        decoder, d, n = self.model.part(part).decoder, self.config.downsample, len(z)
+        if n <= DECODE_WINDOW + 2 * DECODE_CONTEXT:
+            return decoder(z[None])[0].numpy()
+        pieces = []
+        for a in range(0, n, DECODE_WINDOW):
+            lo, hi = max(0, a - DECODE_CONTEXT), min(n, a + DECODE_WINDOW + DECODE_CONTEXT)
+            out = decoder(z[None, lo:hi])[0].numpy()
+            pieces.append(out[(a - lo) * d:(min(n, a + DECODE_WINDOW) - lo) * d])
+        return np.concatenate(pieces)
 
     def decode(self, tokens: Tokens) -> Motion:
         return self.decode_latents(self.latents(tokens), tokens.num_frames, tokens.origin)

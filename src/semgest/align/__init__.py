@@ -1,0 +1,18 @@
+"""Semantics-aware alignment (paper Sec. 6): when and how semantic gestures are merged
+into the rhythmic motion."""
+
+from semgest.align.merge import (
+    RAMP_SECONDS,
+    Segment,
+    keep_idle_arms,
+    merge_latents,
+    place,
+    ramp_steps,
+    ramp_weights,
+)
+from semgest.align.when import BEAT_SEARCH_S, Dropped, PlannedGesture, merge_time, plan_merges
+
+__all__ = [
+    "BEAT_SEARCH_S", "RAMP_SECONDS", "Dropped", "PlannedGesture", "Segment", "keep_idle_arms",
+    "merge_latents", "merge_time", "place", "plan_merges", "ramp_steps", "ramp_weights",
+]

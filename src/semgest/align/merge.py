@@ -1,0 +1,129 @@
+"""How to merge (paper Sec. 6.2): stroke tokens into the rhythmic tokens, blended in the
+quantiser's latent space, then decoded.
+
+For each planned gesture the rhythmic latents of the stroke's token steps are replaced by
+the stroke's latents from the token library, placed so the merge time falls three
+quarters of the way through them. Around the replacement, over ``ramp`` token steps on
+each side, the two are mixed: the semantic weight rises from 0.3 to 0.7 along a half
+cosine before the replacement and falls back symmetrically after it, and the raw weight is
+one minus it. In the ramps the semantic latent is the stroke's first (before) or last
+(after) latent held, so the ramps ease the rhythmic motion towards the stroke's edge poses.
+``blend=False`` is the paper's hard-replace ablation (no ramps).
+
+Body and hands are merged in their own latent spaces. A one-handed gesture (the library's
+``hands`` is ``left`` or ``right``) keeps the other arm and hand of the rhythmic motion:
+after decoding both, that side's joints are taken from the rhythmic decode with the same
+weights, at frame rate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from semgest.align.when import PlannedGesture
+from semgest.motion.motion import Motion
+
+W_LOW, W_HIGH = 0.3, 0.7
+RAMP_SECONDS = 0.4  # each side; 6 steps at 15 tokens/s, 3 at the paper's 7.5
+PARTS = ("body", "hands")
+SIDE_JOINTS = ("Collar", "Shoulder", "Elbow", "Wrist", "Finger")
+
+
+def ramp_steps(token_rate: float, seconds: float = RAMP_SECONDS) -> int:
+    return max(1, round(seconds * token_rate))
+
+
+def ramp_weights(steps: int) -> np.ndarray:
+    """``steps`` semantic weights rising from 0.3 to 0.7 along a half cosine."""
+    if steps <= 1:
+        return np.full(max(steps, 0), 0.5 * (W_LOW + W_HIGH))
+    x = np.arange(steps) / (steps - 1)
+    return W_LOW + (W_HIGH - W_LOW) * 0.5 * (1 - np.cos(np.pi * x))
+
+
+@dataclass
+class Segment:
+    """Where one gesture's stroke goes, in token steps."""
+
+    gesture: PlannedGesture
+    start_step: int
+    latents: dict[str, np.ndarray]  # [Ls, C] per part
+
+    @property
+    def length(self) -> int:
+        return len(self.latents["body"])
+
+
+def place(gesture: PlannedGesture, stroke_latents: dict[str, np.ndarray], token_rate: float,
+          num_steps: int) -> Segment | None:
+    """The stroke's first step so that the merge time is 3/4 through it; None when the
+    token sequence is shorter than the stroke."""
+    length = len(stroke_latents["body"])
+    if length > num_steps:
+        return None
+    first = round(gesture.merge_time * token_rate - 0.75 * length)
+    return Segment(gesture, min(max(first, 0), num_steps - length), stroke_latents)
+
+
+def merge_latents(raw: dict[str, np.ndarray], segments: list[Segment], *, ramp: int,
+                  blend: bool = True) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Merged latents per part, and the semantic weight per token step (0 = rhythmic)."""
+    num_steps = len(raw["body"])
+    weight = np.zeros(num_steps)
+    merged = {p: np.array(raw[p], dtype=np.float32, copy=True) for p in PARTS}
+    rise = ramp_weights(ramp) if blend else np.zeros(0)
+    for seg in segments:
+        a, b = seg.start_step, seg.start_step + seg.length
+        for p in PARTS:
+            merged[p][a:b] = seg.latents[p]
+        weight[a:b] = 1.0
+        for steps, edge in ((range(a - len(rise), a), 0), (range(b, b + len(rise)), -1)):
+            ws = rise if edge == 0 else rise[::-1]
+            for s, w in zip(steps, ws, strict=True):
+                if 0 <= s < num_steps and weight[s] < w:  # never weaken another stroke
+                    for p in PARTS:
+                        merged[p][s] = (w * seg.latents[p][edge] + (1 - w) * raw[p][s])
+                    weight[s] = w
+    return merged, weight
+
+
+def side_joints(motion: Motion, side: str) -> np.ndarray:
+    """Indices of the arm and finger joints of ``side`` ("Left" or "Right")."""
+    return np.array([i for i, name in enumerate(motion.skeleton.names)
+                     if name.startswith(side) and any(k in name for k in SIDE_JOINTS)],
+                    dtype=np.int64)
+
+
+def keep_idle_arms(merged: Motion, raw: Motion, segments: list[Segment], weight: np.ndarray,
+                   downsample: int) -> Motion:
+    """For one-handed gestures, the idle arm's joints from the rhythmic motion."""
+    frame_w = np.repeat(weight, downsample)[: len(merged.rotations)]
+    rotations = merged.rotations.copy()
+    for seg in segments:
+        if seg.gesture.hands not in ("left", "right"):
+            continue
+        idle = side_joints(merged, "Left" if seg.gesture.hands == "right" else "Right")
+        lo, hi = _frame_span(seg, weight, downsample, len(rotations))
+        w = frame_w[lo:hi, None, None]
+        rotations[lo:hi, idle] = _nlerp(rotations[lo:hi, idle], raw.rotations[lo:hi, idle], w)
+    return Motion(merged.skeleton, merged.fps, merged.root_translation, rotations,
+                  merged.local_translations)
+
+
+def _frame_span(seg: Segment, weight: np.ndarray, downsample: int, n_frames: int):
+    """Frames of the segment and its ramps (the contiguous non-zero weight around it)."""
+    a, b = seg.start_step, seg.start_step + seg.length
+    while a > 0 and 0 < weight[a - 1] < 1:
+        a -= 1
+    while b < len(weight) and 0 < weight[b] < 1:
+        b += 1
+    return a * downsample, min(b * downsample, n_frames)
+
+
+def _nlerp(q0: np.ndarray, q1: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Normalised linear blend of unit quaternions (sign-aligned): 0 -> q0, 1 -> q1."""
+    sign = np.where(np.sum(q0 * q1, axis=-1, keepdims=True) < 0, -1.0, 1.0)
+    q = (1 - w) * q0 + w * sign * q1
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)

@@ -1,0 +1,112 @@
+"""When and how to merge: beat snapping, conflicts, the latent blend, idle arms."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from semgest.align import (
+    keep_idle_arms,
+    merge_latents,
+    merge_time,
+    place,
+    plan_merges,
+    ramp_steps,
+    ramp_weights,
+)
+from semgest.audio.transcript import Word, Words
+from semgest.motion import Motion
+from semgest.motion.skeletons import default_skeleton
+
+
+def words(n: int = 10, step: float = 0.5) -> Words:
+    return Words(Word(f"w{i}", i * step, i * step + 0.4) for i in range(n))
+
+
+def placement(index: int, gesture: str = "g") -> SimpleNamespace:
+    return SimpleNamespace(word_index=index, gesture_id=gesture, label=gesture.upper())
+
+
+def test_ramp_rises_from_0_3_to_0_7_along_a_half_cosine():
+    w = ramp_weights(6)
+    assert w[0] == pytest.approx(0.3) and w[-1] == pytest.approx(0.7)
+    assert np.all(np.diff(w) > 0)
+    assert w[1] - w[0] < w[3] - w[2]  # slow start, as a cosine, not a line
+    assert ramp_steps(15.0) == 6 and ramp_steps(7.5) == 3
+
+
+def test_merge_time_snaps_to_the_nearest_beat_only_within_the_window():
+    beats = np.array([1.0, 2.0, 3.0])
+    assert merge_time(2.2, beats) == (2.0, True)
+    assert merge_time(2.5, beats, search_s=0.3) == (2.5, False)
+    assert merge_time(2.2, beats, beat_snap=False) == (2.2, False)
+    assert merge_time(2.2, np.zeros(0)) == (2.2, False)
+
+
+def test_stroke_is_placed_three_quarters_before_the_merge_time():
+    (g,), dropped = plan_merges([placement(4)], words(), np.array([2.15]), 10.0)
+    assert not dropped and g.snapped_to_beat
+    assert g.merge_time == pytest.approx(2.15)
+    assert (g.start, g.end) == pytest.approx((1.4, 2.4))
+    assert g.trigger_word == "w4"
+
+
+def test_overlapping_gestures_keep_the_earlier_and_report_the_other():
+    kept, dropped = plan_merges([placement(5, "late"), placement(4, "early")], words(),
+                                np.zeros(0), 10.0)
+    assert [g.gesture_id for g in kept] == ["early"]
+    assert len(dropped) == 1 and "overlaps the earlier 'early'" in dropped[0].reason
+
+
+def test_gestures_stay_inside_the_audio_and_bad_words_are_dropped():
+    ws = Words([Word("a", 0.0, 0.2), Word("b", 2.8, 3.0), Word("c"), Word("d", 5.0, 5.5)])
+    kept, dropped = plan_merges([placement(i) for i in range(5)], ws, np.zeros(0), 3.0)
+    assert [g.word_index for g in kept] == [0, 1]
+    assert kept[0].start == 0.0 and kept[1].end == pytest.approx(3.0)
+    reasons = {d.word_index: d.reason for d in dropped}
+    assert "no time" in reasons[2] and "after the audio ends" in reasons[3]
+    assert "outside the transcript" in reasons[4]
+    _, too_short = plan_merges([placement(0)], ws, np.zeros(0), 0.5)
+    assert "longer than the audio" in too_short[0].reason
+
+
+def latents(n: int, value: float) -> dict[str, np.ndarray]:
+    return {"body": np.full((n, 3), value, np.float32), "hands": np.full((n, 2), value, np.float32)}
+
+
+def test_replacement_and_symmetric_blend_around_it():
+    (g,), _ = plan_merges([placement(4)], words(), np.zeros(0), 10.0)
+    seg = place(g, latents(10, 1.0), 10.0, 60)
+    assert seg.start_step == round(g.merge_time * 10 - 7.5)
+    merged, weight = merge_latents(latents(60, 0.0), [seg], ramp=4)
+    a, b = seg.start_step, seg.start_step + 10
+    assert np.all(weight[a:b] == 1) and np.all(merged["body"][a:b] == 1)
+    np.testing.assert_allclose(weight[a - 4:a], ramp_weights(4))
+    np.testing.assert_allclose(weight[b:b + 4], ramp_weights(4)[::-1])
+    np.testing.assert_allclose(merged["hands"][a - 4:a, 0], ramp_weights(4), rtol=1e-6)
+    assert np.all(weight[:a - 4] == 0) and np.all(merged["body"][b + 4:] == 0)
+    hard, hard_w = merge_latents(latents(60, 0.0), [seg], ramp=4, blend=False)
+    assert np.all(hard_w[a - 4:a] == 0) and np.all(hard["body"][b:] == 0)
+    assert place(g, latents(10, 1.0), 10.0, 8) is None
+
+
+def test_one_handed_gesture_keeps_the_idle_arm_rhythmic():
+    sk = default_skeleton()
+    frames, d = 40, 4
+    raw_q = np.tile([0.0, 0.0, 0.0, 1.0], (frames, len(sk), 1))
+    sem_q = np.tile([0.0, 0.0, np.sin(0.5), np.cos(0.5)], (frames, len(sk), 1))
+    raw = Motion(sk, 60.0, np.zeros((frames, 3)), raw_q)
+    merged = Motion(sk, 60.0, np.zeros((frames, 3)), sem_q)
+    (g,), _ = plan_merges([placement(1)], words(), np.zeros(0), 10.0,
+                          hands_of=lambda gid, v: "right")
+    seg = place(g, latents(4, 1.0), 15.0, 10)
+    weight = np.zeros(10)
+    weight[seg.start_step:seg.start_step + 4] = 1
+    out = keep_idle_arms(merged, raw, [seg], weight, d)
+    left, right = sk.names.index("LeftElbow"), sk.names.index("RightElbow")
+    inside = seg.start_step * d + 1
+    np.testing.assert_allclose(out.rotations[inside, left], raw_q[inside, left], atol=1e-9)
+    np.testing.assert_allclose(out.rotations[inside, right], sem_q[inside, right])
+    assert g.hands == "right"

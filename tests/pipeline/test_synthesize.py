@@ -1,0 +1,166 @@
+"""The synthesis pipeline end to end on tiny untrained models and a fake retriever."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import soundfile as sf
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tokenizer"))
+
+from tokenizer_fakes import synthetic_motion
+
+from semgest.errors import SemgestError
+from semgest.generator import GestureGenerator, get_preset
+from semgest.generator.config import GeneratorConfig
+from semgest.motion.bvh import load_bvh
+from semgest.motion.features import FeatureStats, motion_to_features
+from semgest.pipeline import SynthOptions, load_models, synthesize, write_outputs
+from semgest.retrieval.retriever import Retrieved
+from semgest.retrieval.task import Placement
+from semgest.tokenizer import GestureTokenizer
+from semgest.tokenizer import get_preset as tokenizer_preset
+
+torch.set_num_threads(1)
+SR = 16000
+WORDS = ["so", "this", "is", "a", "great", "idea", "and", "three", "reasons", "why"]
+
+
+@pytest.fixture(scope="module")
+def model_dir(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("models")
+    torch.manual_seed(0)
+    motion = synthetic_motion(120)
+    stats = FeatureStats.fit([motion_to_features(motion)[0]])
+    tok = GestureTokenizer(tokenizer_preset("tiny").model, motion.skeleton, stats)
+    tok.encode(motion)
+    tok.save_pretrained(root / "tokenizer")
+    t = tok.config
+    cfg = GeneratorConfig(**{**get_preset("tiny").model.to_dict(), "codebooks": t.num_quantizers,
+                             "codebook_size": t.codebook_size, "downsample": t.downsample,
+                             "fps": t.fps})
+    GestureGenerator(cfg).save_pretrained(root / "generator")
+    return root
+
+
+@pytest.fixture(scope="module")
+def speech(tmp_path_factory) -> tuple[Path, Path]:
+    """4 s of clicks on a 0.5 s grid (beats) and word timings to go with them."""
+    root = tmp_path_factory.mktemp("speech")
+    rng = np.random.default_rng(0)
+    y = 0.01 * rng.normal(size=4 * SR)
+    for k in range(1, 8):
+        a = int(k * 0.5 * SR)
+        y[a:a + 800] += 0.8 * np.sin(np.arange(800) / 3) * np.exp(-np.arange(800) / 200)
+    wav = root / "speech.wav"
+    sf.write(wav, y.astype(np.float32), SR)
+    words = [{"word": w, "start": 0.3 + 0.35 * i, "end": 0.6 + 0.35 * i} for i, w in
+             enumerate(WORDS)]
+    transcript = root / "speech.json"
+    transcript.write_text(json.dumps(words))
+    return wav, transcript
+
+
+class FakeRetriever:
+    """Places thumbs_up after "great" (index 4 of any sentence that has it)."""
+
+    def retrieve(self, text: str) -> Retrieved:
+        said = text.split()
+        found = [Placement(i, w, "thumbs_up", "THUMBS UP") for i, w in enumerate(said)
+                 if w == "great"]
+        return Retrieved(found, text)
+
+
+@pytest.fixture()
+def models(model_dir, tmp_path, monkeypatch):
+    monkeypatch.setenv("SEMGEST_CACHE", str(tmp_path / "cache"))
+    m = load_models(model_dir)
+    m.retriever = lambda options: FakeRetriever()
+    return m
+
+
+def test_synthesis_places_the_gesture_on_a_beat_and_writes_every_output(models, speech,
+                                                                        tmp_path):
+    wav, transcript = speech
+    result = synthesize(wav, transcript=transcript, models=models)
+    (g,) = result.gestures
+    assert g.gesture_id == "thumbs_up" and g.trigger_word == "great" and g.word_index == 4
+    assert g.snapped_to_beat and min(abs(result.beats - g.merge_time)) < 1e-9
+    assert g.start == pytest.approx(g.merge_time - 0.75 * models.token_library.seconds)
+    assert result.motion.num_frames == round(4.0 * result.motion.fps)
+    out = tmp_path / "result"
+    write_outputs(result, out, video=False, viewer=False, progress=False)
+    assert sorted(p.name for p in out.iterdir()) == ["motion.bvh", "speech.wav",
+                                                     "timeline.json", "tokens.json"]
+    timeline = json.loads((out / "timeline.json").read_text())
+    assert timeline["gestures"][0]["id"] == "thumbs_up"
+    assert [w["word"] for w in timeline["words"]] == WORDS and timeline["beats"]
+    assert set(timeline["timings_s"]) >= {"features", "retrieval", "generation", "merge",
+                                          "decode", "bvh"}
+    assert load_bvh(out / "motion.bvh").num_frames == result.motion.num_frames
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".result")]
+
+
+def test_same_seed_same_motion_and_the_ablations_change_it(models, speech):
+    wav, transcript = speech
+    a = synthesize(wav, transcript=transcript, models=models)
+    b = synthesize(wav, transcript=transcript, models=models)
+    np.testing.assert_array_equal(a.motion.rotations, b.motion.rotations)
+    other = synthesize(wav, transcript=transcript, models=models, options=SynthOptions(seed=1))
+    assert not np.allclose(a.motion.rotations, other.motion.rotations)
+    plain = synthesize(wav, transcript=transcript, models=models,
+                       options=SynthOptions(semantic=False))
+    assert plain.gestures == [] and not np.allclose(plain.motion.rotations, a.motion.rotations)
+    hard = synthesize(wav, transcript=transcript, models=models,
+                      options=SynthOptions(blend=False))
+    assert hard.gestures[0].merge_time == a.gestures[0].merge_time
+    assert not np.allclose(hard.motion.rotations, a.motion.rotations)
+    midpoint = synthesize(wav, transcript=transcript, models=models,
+                          options=SynthOptions(beat_snap=False))
+    g = midpoint.gestures[0]
+    assert not g.snapped_to_beat and g.merge_time == pytest.approx(g.word_mid)
+
+
+def test_words_past_the_audio_are_dropped_and_reported(models, speech, tmp_path):
+    wav, _ = speech
+    late = tmp_path / "late.json"
+    late.write_text(json.dumps([{"word": "so", "start": 0.2, "end": 0.4},
+                                {"word": "great", "start": 5.0, "end": 5.3}]))
+    result = synthesize(wav, transcript=late, models=models)
+    assert result.gestures == []
+    assert "after the audio ends" in result.dropped[0].reason
+
+
+def test_a_failed_write_leaves_the_previous_result_untouched(models, speech, tmp_path,
+                                                             monkeypatch):
+    wav, transcript = speech
+    result = synthesize(wav, transcript=transcript, models=models)
+    out = tmp_path / "result"
+    write_outputs(result, out, video=False, viewer=False, progress=False)
+    before = (out / "timeline.json").read_text()
+
+    def broken(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr("semgest.motion.bvh.save_bvh", broken)
+    with pytest.raises(OSError):
+        write_outputs(result, out, video=False, viewer=False, progress=False)
+    assert (out / "timeline.json").read_text() == before
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_mismatched_or_missing_models_fail_clearly(model_dir, tmp_path):
+    with pytest.raises(SemgestError, match="model folder not found"):
+        load_models(tmp_path / "nothing")
+    other = tmp_path / "other"
+    gen = GestureGenerator.from_pretrained(model_dir / "generator")
+    cfg = GeneratorConfig(**{**gen.config.to_dict(), "codebook_size": 7})
+    GestureGenerator(cfg).save_pretrained(other / "generator")
+    (other / "tokenizer").symlink_to(model_dir / "tokenizer")
+    with pytest.raises(SemgestError, match="trained for another tokenizer"):
+        load_models(other)

@@ -199,7 +199,7 @@ def _train_tokenizer(args: argparse.Namespace) -> None:
     out = train_tokenizer(
         args.data, args.output, args.preset, resume=args.resume, max_minutes=args.max_minutes,
         quantizer=args.quantizer, transformer=False if args.no_transformer else None,
-        seed=args.seed,
+        seed=args.seed, init_from=args.init_from,
     )
     print(f"wrote {out}")
 
@@ -273,6 +273,8 @@ def _add_training_commands(sub) -> None:
     tok.add_argument("--quantizer", choices=["rvq", "vq"], help="vq: one codebook (ablation)")
     tok.add_argument("--no-transformer", action="store_true", help="convolutions only")
     tok.add_argument("--seed", type=int)
+    tok.add_argument("--init-from", type=Path,
+                     help="start from this trained tokenizer (fine-tune on other data)")
     tok.set_defaults(func=_train_tokenizer)
     gen = what.add_parser("generator", help="audio-conditioned GPT over motion tokens")
     gen.add_argument("--data", required=True, help="reader:path with audio, e.g. beat:DIR")

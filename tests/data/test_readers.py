@@ -180,3 +180,12 @@ def test_progress_bar_can_be_forced(beat_dir, capsys):
     clips = list(open_dataset(f"beat:{beat_dir}", progress=True))
     assert len(clips) == 4
     assert "loading beat" in capsys.readouterr().err
+
+
+def test_specs_joined_by_plus_read_as_one_dataset(beat_dir, zeggs_dir):
+    beat, zeggs = open_dataset(f"beat:{beat_dir}"), open_dataset(f"zeggs:{zeggs_dir}")
+    both = open_dataset(f"beat:{beat_dir}+zeggs:{zeggs_dir}")
+    assert len(both) == len(beat) + len(zeggs) and both.reader == "beat+zeggs"
+    assert [s.motion for s in both.sources] == [s.motion for s in beat.sources + zeggs.sources]
+    with pytest.raises(SemgestError, match="not READER:FOLDER"):
+        open_dataset(f"beat:{beat_dir}+nothing")

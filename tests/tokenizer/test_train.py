@@ -147,3 +147,18 @@ def test_max_minutes_stops_early_with_a_checkpoint(synthetic_spec, tmp_path):
                           max_minutes=0.02, progress=False)
     assert 0 < trainer_step(run) < 100000
     GestureTokenizer.from_pretrained(run)
+
+
+def test_init_from_fine_tunes_a_trained_tokenizer_on_combined_data(synthetic_spec, tmp_path):
+    first = train_tokenizer(synthetic_spec, tmp_path / "first", "tiny", max_steps=4,
+                            progress=False)
+    combined = f"{synthetic_spec}+{synthetic_spec}"
+    tuned = train_tokenizer(combined, tmp_path / "tuned", "tiny", max_steps=2,
+                            init_from=first, progress=False)
+    before, after = GestureTokenizer.from_pretrained(first), GestureTokenizer.from_pretrained(tuned)
+    np.testing.assert_array_equal(before.stats.mean, after.stats.mean)  # kept, not refitted
+    assert after.config == before.config
+    changed = [k for k, v in after.model.state_dict().items()
+               if v.dtype.is_floating_point and not np.allclose(v, before.model.state_dict()[k])]
+    assert changed  # it trained on
+    assert trainer_step(tuned) == 2

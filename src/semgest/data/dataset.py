@@ -67,12 +67,18 @@ class Dataset:
 def open_dataset(
     spec: str, retarget_to_default: bool = False, progress: bool | None = None
 ) -> Dataset:
-    """``"READER:FOLDER"``, e.g. ``"seg:../shared/data/seg"``, as an iterable of clips.
+    """``"READER:FOLDER"``, e.g. ``"seg:../shared/data/seg"``, as an iterable of clips;
+    several specs joined by ``+`` read as one dataset.
 
-    Readers: ``seg``, ``beat``, ``beat2``, ``zeggs``, ``bandai``, ``folder``. Raises a
-    :class:`SemgestError` for an unknown reader, a missing folder, or a folder without
-    any clip. ``progress`` shows a progress bar (default: for many clips on a terminal).
+    Readers: ``seg``, ``beat``, ``beat2``, ``zeggs``, ``bandai``, ``folder``, ``synthetic``.
+    Raises a :class:`SemgestError` for an unknown reader, a missing folder, or a folder
+    without any clip. ``progress`` shows a progress bar (default: for many clips on a terminal).
     """
+    if "+" in spec:  # several datasets as one, e.g. folder:lib/clips+synthetic:runs/syn
+        parts = [open_dataset(s, retarget_to_default, progress) for s in spec.split("+")]
+        sources = [src for d in parts for src in d.sources]
+        return Dataset("+".join(d.reader for d in parts), parts[0].root, sources,
+                       retarget_to_default, progress)
     reader, sep, folder = spec.partition(":")
     if not sep or not folder:
         raise SemgestError(f"dataset spec {spec!r} is not READER:FOLDER (e.g. seg:data/seg)")

@@ -70,6 +70,12 @@ def load_clip_features(data: str, fps: float, max_clips: int | None, cache: Path
     return clips, skeleton
 
 
+def _check_same_skeleton(theirs: Skeleton, ours: Skeleton, folder) -> None:
+    if list(theirs.names) != list(ours.names):
+        raise SemgestError("--init-from: that tokenizer is for another skeleton than the data",
+                           folder)
+
+
 def split_clips(names: list[str], dev_clips: int, seed: int) -> dict[str, list[str]]:
     """Held-out dev clips, chosen by a seeded shuffle of the sorted names."""
     names = sorted(names)
@@ -238,6 +244,7 @@ def train_tokenizer(
     seed: int | None = None,
     max_steps: int | None = None,
     max_clips: int | None = None,
+    init_from: str | Path | None = None,
     progress: bool = True,
 ) -> Path:
     """Train (or with ``resume`` continue) a tokenizer into ``out_dir``; returns ``out_dir``.
@@ -246,6 +253,8 @@ def train_tokenizer(
     [--quantizer vq] [--no-transformer]`` maps to ``train_tokenizer(SPEC, DIR, P,
     resume=..., max_minutes=M, quantizer="vq", transformer=False)``. ``max_minutes`` limits
     this run (it stops with a checkpoint); ``max_steps`` overrides the preset's step count.
+    ``init_from`` (``--init-from DIR``) starts a new run from a trained tokenizer's weights
+    and normalisation (its config wins over the preset): fine-tuning on other data.
     """
     out_dir = Path(out_dir)
     rank, world = setup_distributed()
@@ -261,6 +270,9 @@ def train_tokenizer(
                 {**run_cfg.train.to_dict(), "max_steps": max_steps}))
     elif resume and rank == 0:
         print(f"no checkpoint in {out_dir}; starting a new run")
+    start = GestureTokenizer.from_pretrained(init_from) if init_from and not checkpoint else None
+    if start is not None:
+        run_cfg = Preset(start.config, run_cfg.train)
     cfg, tcfg = run_cfg.model, run_cfg.train
     torch.set_num_threads(tcfg.threads)
     torch.manual_seed(tcfg.seed)
@@ -273,6 +285,10 @@ def train_tokenizer(
     opt = torch.optim.AdamW(tok.model.parameters(), lr=tcfg.learning_rate,
                             weight_decay=tcfg.weight_decay)
     state = TrainState()
+    if start is not None:
+        _check_same_skeleton(start.skeleton, skeleton, init_from)
+        tok.model.load_state_dict(start.model.state_dict())
+        tok.stats = stats = start.stats
     if checkpoint is not None:
         loaded, state = load_checkpoint(checkpoint, opt)
         tok.model.load_state_dict(loaded.model.state_dict())

@@ -376,6 +376,43 @@ def _add_synthesis_commands(sub) -> None:
     demo.set_defaults(func=_demo)
 
 
+def _edit(args: argparse.Namespace) -> None:
+    from semgest.edit.result import Edit, edit_command
+
+    edits = [Edit("remove", index=k) for k in args.remove or []]
+    if args.replace is not None:
+        if (args.with_gesture is None) == (args.with_clip is None):
+            raise SemgestError("--replace needs one of --with ID[:variant] or --with-clip FILE")
+        edits.append(Edit("replace", index=args.replace, gesture=args.with_gesture,
+                          clip=args.with_clip))
+    elif args.with_gesture or args.with_clip:
+        raise SemgestError("--with/--with-clip go with --replace K")
+    if (args.add is None) != (args.at_word is None):
+        raise SemgestError("--add ID needs --at-word N (and --at-word needs --add)")
+    if args.add is not None:
+        edits.append(Edit("add", gesture=args.add, word=args.at_word))
+    print(edit_command(args.result, edits, model_dir=args.model, library=args.library,
+                       video=not args.no_video, viewer=not args.no_viewer))
+
+
+def _add_edit_command(sub) -> None:
+    edit = sub.add_parser("edit", help="swap, remove or add gestures in a synth result")
+    edit.add_argument("result", type=Path, help="a folder written by semgest synth or demo")
+    edit.add_argument("--replace", type=int, metavar="K", help="gesture K of timeline.json")
+    edit.add_argument("--with", dest="with_gesture", metavar="ID[:VARIANT]",
+                      help="library gesture to put in its place")
+    edit.add_argument("--with-clip", metavar="FILE.bvh[:START-END]",
+                      help="a clip of a motion file (seconds) to put in its place")
+    edit.add_argument("--remove", type=int, action="append", metavar="K")
+    edit.add_argument("--add", metavar="ID[:VARIANT]", help="a library gesture to add")
+    edit.add_argument("--at-word", type=int, metavar="N", help="its trigger word (0-based)")
+    edit.add_argument("--model", type=Path, help="model folder (default: the result's)")
+    edit.add_argument("--library", type=Path)
+    edit.add_argument("--no-video", action="store_true")
+    edit.add_argument("--no-viewer", action="store_true")
+    edit.set_defaults(func=_edit)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="semgest",
@@ -384,6 +421,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     _add_synthesis_commands(sub)
+    _add_edit_command(sub)
 
     motion = sub.add_parser("motion", help="inspect and convert motion files (BVH, SMPL-X npz)")
     motion_sub = motion.add_subparsers(dest="motion_command", metavar="ACTION", required=True)

@@ -238,17 +238,12 @@ def synthesize(audio: str | Path, *, transcript: str | Path | None = None,
                                                temperature=options.temperature, seed=options.seed)
         with clock.stage("merge"):
             stroke_s = models.token_library.seconds
-            ramp = ramp_steps(models.generator.config.token_rate, options.ramp_seconds)
             planned, dropped = plan_merges(
                 placements, words, beats, duration, stroke_s, beat_snap=options.beat_snap,
                 search_s=options.search_seconds,
                 hands_of=models.library.hands)
-            raw = models.tokenizer.latents(tokens)
-            segments, planned = _segments(models, planned, dropped, len(tokens))
-            merged, weight = merge_latents(raw, segments, ramp=ramp, blend=options.blend)
-        with clock.stage("decode"):
-            motion, raw_motion = _decode(models, tokens, merged, raw, segments, weight,
-                                         duration)
+        motion, raw_motion, planned = merge_and_decode(models, tokens, planned, dropped,
+                                                       duration, options, clock=clock)
     notes = [f"{w.category.__name__}: {w.message}" for w in caught]
     for note in notes:
         warnings.warn(note, stacklevel=2)
@@ -290,17 +285,35 @@ def _retrieve(models: Models, words: Words, options: SynthOptions) -> list:
     return found
 
 
+def merge_and_decode(models: Models, tokens, planned: list[PlannedGesture],
+                     dropped: list[Dropped], duration: float, options: SynthOptions, *,
+                     custom: dict[str, dict[str, np.ndarray]] | None = None, clock=None):
+    """Merge the planned gestures into the rhythmic ``tokens`` and decode: ``(motion,
+    raw_motion or None, the gestures kept)``. ``custom`` maps gesture ids that are not in
+    the library (a clip cut from a BVH file) to their stroke latents."""
+    clock = clock or _Clock()
+    with clock.stage("merge"):
+        ramp = ramp_steps(models.generator.config.token_rate, options.ramp_seconds)
+        raw = models.tokenizer.latents(tokens)
+        segments, planned = _segments(models, planned, dropped, len(tokens), custom or {})
+        merged, weight = merge_latents(raw, segments, ramp=ramp, blend=options.blend)
+    with clock.stage("decode"):
+        motion, raw_motion = _decode(models, tokens, merged, raw, segments, weight, duration)
+    return motion, raw_motion, planned
+
+
 def _segments(models: Models, planned: list[PlannedGesture], dropped: list[Dropped],
-              num_steps: int):
+              num_steps: int, custom: dict[str, dict[str, np.ndarray]]):
     rate = models.generator.config.token_rate
     segments, kept = [], []
     for g in planned:
         try:
-            stroke = models.token_library.tokens(g.gesture_id, g.variant)
+            latents = custom.get(g.gesture_id) or models.token_library.tokens(
+                g.gesture_id, g.variant).latents
         except SemgestError as exc:
             dropped.append(Dropped(g.gesture_id, g.word_index, f"no stroke tokens: {exc}"))
             continue
-        seg = place(g, stroke.latents, rate, num_steps)
+        seg = place(g, latents, rate, num_steps)
         if seg is None:
             dropped.append(Dropped(g.gesture_id, g.word_index, "the stroke is longer than "
                                    "the generated motion"))
@@ -329,8 +342,10 @@ def captions(result: SynthResult) -> list[tuple[float, float, str]]:
 
 
 def write_outputs(result: SynthResult, out_dir: str | Path, *, video: bool = True,
-                  viewer: bool = True, progress: bool = True) -> dict[str, float]:
-    """Write the result folder; returns the seconds each output took."""
+                  viewer: bool = True, progress: bool = True,
+                  extra: dict[str, Any] | None = None) -> dict[str, float]:
+    """Write the result folder (``extra`` keys go into the timeline); returns the seconds
+    each output took."""
     from semgest.motion.bvh import save_bvh
 
     out_dir = Path(out_dir)
@@ -343,8 +358,7 @@ def write_outputs(result: SynthResult, out_dir: str | Path, *, video: bool = Tru
         timings["bvh"] = time.perf_counter() - t0
         write_text_atomic(tmp / "tokens.json", json.dumps(
             {"rhythmic": result.tokens.to_dict(), "options": result.options.as_json()}) + "\n")
-        timeline = result.timeline()
-        timeline["speech_file"] = speech.name
+        timeline = {**result.timeline(), **(extra or {}), "speech_file": speech.name}
         if video:
             t0 = time.perf_counter()
             _write_preview(result, speech, tmp / "preview.mp4", progress)
@@ -371,7 +385,8 @@ def _write_viewer(result: SynthResult, speech: Path, timeline: dict, path: Path)
     except ImportError:  # pragma: no cover - the viewer module ships with the package
         warnings.warn("the HTML viewer is not available in this install", stacklevel=2)
         return
-    write_viewer(path, result.motion, audio=speech, timeline=timeline, title="semgest")
+    write_viewer(path, result.motion, audio=speech, timeline=timeline,
+                 title=f"semgest \u00b7 {result.audio.name}")
 
 
 @contextmanager

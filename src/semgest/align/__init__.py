@@ -10,9 +10,17 @@ from semgest.align.merge import (
     ramp_steps,
     ramp_weights,
 )
-from semgest.align.when import BEAT_SEARCH_S, Dropped, PlannedGesture, merge_time, plan_merges
+from semgest.align.when import (
+    BEAT_SEARCH_S,
+    LEAD_FRACTION,
+    Dropped,
+    PlannedGesture,
+    merge_time,
+    plan_merges,
+)
 
 __all__ = [
-    "BEAT_SEARCH_S", "RAMP_SECONDS", "Dropped", "PlannedGesture", "Segment", "keep_idle_arms",
+    "BEAT_SEARCH_S", "LEAD_FRACTION", "RAMP_SECONDS", "Dropped", "PlannedGesture", "Segment",
+    "keep_idle_arms",
     "merge_latents", "merge_time", "place", "plan_merges", "ramp_steps", "ramp_weights",
 ]

@@ -8,6 +8,7 @@ character's front (it faces +Z), so its left hand appears on the viewer's right.
 from semgest.render.frames import FrameRenderer, render_frames
 from semgest.render.sheet import even_frames, render_contact_sheet, render_frames_to_pngs
 from semgest.render.video import render_video
+from semgest.render.viewer import write_viewer
 
 __all__ = [
     "FrameRenderer",
@@ -16,4 +17,5 @@ __all__ = [
     "render_frames",
     "render_frames_to_pngs",
     "render_video",
+    "write_viewer",
 ]

@@ -1,0 +1,268 @@
+"""Editing a synthesis result (issue 10): swap, remove or add semantic gestures.
+
+A result folder keeps the generator's rhythmic tokens (``tokens.json``) and the timeline,
+so an edit re-runs only the merge and the decode (no generation, no retrieval) and then
+rewrites every output, as atomically as ``semgest synth`` writes them. Operations:
+
+- ``replace K`` with a library gesture ``ID[:variant]``, or with a clip cut from a BVH file
+  ``FILE.bvh[:start-end]`` (seconds; the whole file by default), keeping gesture K's merge
+  time (three quarters of the way through the new stroke);
+- ``remove K``;
+- ``add ID[:variant]`` at word N, timed by the usual rule (nearest beat to the word).
+
+Gestures are numbered as in ``timeline.json`` (0-based).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from semgest.align import LEAD_FRACTION, Dropped, PlannedGesture, plan_merges
+from semgest.audio.transcript import Word, Words
+from semgest.errors import SemgestError
+
+EDITS_KEY = "edits"
+
+
+@dataclass
+class Edit:
+    """One operation: ``kind`` is replace, remove or add."""
+
+    kind: str
+    index: int | None = None  # the gesture replaced or removed
+    gesture: str | None = None  # ID[:variant] (replace, add)
+    clip: str | None = None  # FILE.bvh[:start-end] (replace)
+    word: int | None = None  # add: the trigger word
+
+    def describe(self) -> str:
+        what = self.clip or self.gesture
+        if self.kind == "remove":
+            return f"remove gesture {self.index}"
+        if self.kind == "replace":
+            return f"replace gesture {self.index} with {what}"
+        return f"add {what} at word {self.word}"
+
+
+@dataclass
+class ResultFolder:
+    folder: Path
+    timeline: dict
+    tokens: object  # semgest.tokenizer.Tokens
+    words: Words
+    beats: np.ndarray
+    gestures: list[PlannedGesture]
+    speech: Path
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.timeline["duration_s"])
+
+
+def load_result(folder: str | Path) -> ResultFolder:
+    """A folder written by ``semgest synth``/``demo``, checked for what an edit needs."""
+    from semgest.tokenizer import Tokens
+
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise SemgestError("result folder not found", folder)
+    timeline = _read_json(folder / "timeline.json")
+    saved = _read_json(folder / "tokens.json")
+    try:
+        tokens = Tokens.from_dict(saved["rhythmic"])
+        words = Words(Word(w["word"], w.get("start"), w.get("end")) for w in timeline["words"])
+        gestures = [_planned(g) for g in timeline["gestures"]]
+        speech = folder / timeline["speech_file"]
+        beats = np.asarray(timeline["beats"], dtype=np.float64)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise SemgestError(f"not a semgest result (missing or bad {exc})", folder) from None
+    if not speech.is_file():
+        raise SemgestError("the result's speech file is missing", speech)
+    return ResultFolder(folder, timeline, tokens, words, beats, gestures, speech)
+
+
+def _read_json(path: Path) -> dict:
+    if not path.is_file():
+        raise SemgestError("not a semgest result folder (file missing)", path)
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except ValueError as exc:
+        raise SemgestError(f"not valid JSON ({exc})", path) from None
+
+
+def _planned(d: dict) -> PlannedGesture:
+    return PlannedGesture(d["id"], d["label"], int(d["word_index"]), d["trigger_word"],
+                          float(d["word_mid"]), float(d["merge_time"]), float(d["start"]),
+                          float(d["end"]), bool(d["snapped_to_beat"]), int(d.get("variant", 0)),
+                          d.get("hands", "both"))
+
+
+def parse_gesture(spec: str, library) -> tuple[str, int]:
+    """``ID`` or ``ID:variant`` (a number or a clip name) -> (id, variant index)."""
+    gesture_id, _, variant = spec.partition(":")
+    gesture = library.get(gesture_id)  # raises naming the unknown id
+    return gesture.id, library.variant_index(gesture.id, int(variant) if variant.isdigit()
+                                             else (variant or 0))
+
+
+def parse_clip(spec: str) -> tuple[Path, float | None, float | None]:
+    """``FILE.bvh`` or ``FILE.bvh:START-END`` (seconds)."""
+    head, sep, span = spec.rpartition(":")
+    if not sep or not re.fullmatch(r"[0-9.]+-[0-9.]+", span):
+        return Path(spec), None, None
+    path = Path(head)
+    try:
+        start, end = (float(x) for x in span.split("-", 1))
+    except ValueError:
+        raise SemgestError(f"clip span {span!r} is not START-END in seconds", path) from None
+    if not 0 <= start < end:
+        raise SemgestError(f"clip span {span!r} needs 0 <= START < END", path)
+    return path, start, end
+
+
+def clip_latents(models, spec: str) -> tuple[str, str, dict[str, np.ndarray]]:
+    """(gesture id, label, latents per part) of a clip cut from a motion file."""
+    from semgest.motion.retarget import load_motion, to_default
+
+    path, start, end = parse_clip(spec)
+    if not path.is_file():
+        raise SemgestError("clip file not found", path)
+    motion = load_motion(path)
+    if list(motion.skeleton.names) != list(models.tokenizer.skeleton.names):
+        motion = to_default(motion)
+    fps = models.tokenizer.config.fps
+    motion = motion if motion.fps == fps else motion.resample(fps)
+    if start is not None:
+        a, b = round(start * fps), min(round(end * fps), motion.num_frames)
+        if b - a < models.tokenizer.config.downsample:
+            raise SemgestError(f"clip span {start}-{end} s is shorter than one token", path)
+        motion = _cut(motion, a, b)
+    tokens = models.tokenizer.encode(motion)
+    gesture_id = f"clip:{path.name}" + (f":{start:g}-{end:g}" if start is not None else "")
+    return gesture_id, path.stem.upper(), models.tokenizer.latents(tokens)
+
+
+def _cut(motion, a: int, b: int):
+    from semgest.motion import Motion
+
+    local = None if motion.local_translations is None else motion.local_translations[a:b]
+    return Motion(motion.skeleton, motion.fps, motion.root_translation[a:b],
+                  motion.rotations[a:b], local)
+
+
+def apply_edits(result: ResultFolder, edits: list[Edit], models) -> tuple[list[PlannedGesture],
+                                                                           dict, list[Dropped]]:
+    """The new gesture list, custom stroke latents for clips, and gestures that could not
+    be added."""
+    n = len(result.gestures)
+    for e in edits:
+        if e.kind in ("replace", "remove") and not (e.index is not None and 0 <= e.index < n):
+            raise SemgestError(f"{e.describe()}: the result has gestures 0..{n - 1}"
+                               if n else f"{e.describe()}: the result has no gestures",
+                               result.folder / "timeline.json")
+    gestures = list(result.gestures)
+    custom: dict[str, dict[str, np.ndarray]] = {}
+    rate = models.generator.config.token_rate
+    for e in edits:
+        if e.kind == "replace":
+            gestures[e.index] = _replacement(gestures[e.index], e, models, custom, rate)
+    removed = {e.index for e in edits if e.kind == "remove"}
+    gestures = [g for k, g in enumerate(gestures) if k not in removed]
+    dropped: list[Dropped] = []
+    for e in edits:
+        if e.kind == "add":
+            gestures = _added(gestures, e, result, models, dropped)
+    return sorted(gestures, key=lambda g: g.merge_time), custom, dropped
+
+
+def _replacement(old: PlannedGesture, e: Edit, models, custom: dict, rate: float
+                 ) -> PlannedGesture:
+    if e.clip is not None:
+        gesture_id, label, latents = clip_latents(models, e.clip)
+        custom[gesture_id] = latents
+        variant, hands = 0, "both"
+        seconds = len(latents["body"]) / rate
+    else:
+        gesture_id, variant = parse_gesture(e.gesture, models.library)
+        label = models.library.get(gesture_id).label.upper()
+        hands = models.library.hands(gesture_id, variant)
+        seconds = models.token_library.seconds
+    start = old.merge_time - LEAD_FRACTION * seconds
+    return PlannedGesture(gesture_id, label, old.word_index, old.trigger_word, old.word_mid,
+                          old.merge_time, start, start + seconds, old.snapped_to_beat, variant,
+                          hands)
+
+
+def _added(gestures: list[PlannedGesture], e: Edit, result: ResultFolder, models,
+           dropped: list[Dropped]) -> list[PlannedGesture]:
+    from semgest.retrieval.task import Placement
+
+    gesture_id, variant = parse_gesture(e.gesture, models.library)
+    if e.word is None or not 0 <= e.word < len(result.words):
+        raise SemgestError(f"{e.describe()}: the transcript has words 0..{len(result.words) - 1}")
+    label = models.library.get(gesture_id).label.upper()
+    placement = Placement(e.word, result.words[e.word].word, gesture_id, label)
+    options = result.timeline.get("options", {})
+    (new, *_), problems = _plan_one(placement, variant, result, models, options)
+    if new is None:
+        raise SemgestError(f"{e.describe()}: {problems[0].reason}")
+    clash = next((g for g in gestures if new.start < g.end and g.start < new.end), None)
+    if clash is not None:
+        raise SemgestError(f"{e.describe()}: it would overlap {clash.gesture_id!r} at word "
+                           f"{clash.word_index} ({clash.start:.2f}-{clash.end:.2f} s); remove "
+                           "or replace that one instead")
+    return [*gestures, new]
+
+
+def _plan_one(placement, variant: int, result: ResultFolder, models, options: dict):
+    kept, dropped = plan_merges(
+        [placement], result.words, result.beats, result.duration_s,
+        models.token_library.seconds, beat_snap=options.get("beat_snap", True),
+        search_s=options.get("search_seconds", 0.35), hands_of=models.library.hands)
+    if kept:
+        kept[0].variant = variant
+        kept[0].hands = models.library.hands(kept[0].gesture_id, variant)
+        return kept, []
+    return [None], dropped
+
+
+def edit_command(folder: str | Path, edits: list[Edit], *, model_dir=None, library=None,
+                 video: bool = True, viewer: bool = True, progress: bool = True) -> str:
+    """``semgest edit``: apply ``edits`` to a result folder and rewrite its outputs."""
+    from semgest.pipeline import (
+        SynthOptions,
+        SynthResult,
+        load_models,
+        merge_and_decode,
+        summary,
+        write_outputs,
+    )
+
+    if not edits:
+        raise SemgestError("nothing to do: give --replace, --remove or --add")
+    t0 = time.perf_counter()
+    result = load_result(folder)
+    saved_models = result.timeline.get("models", {}).get("folder")
+    models = load_models(model_dir or (saved_models or None), library)
+    loading = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    options = SynthOptions(**{k: v for k, v in result.timeline.get("options", {}).items()
+                              if k in SynthOptions.__dataclass_fields__})
+    gestures, custom, dropped = apply_edits(result, edits, models)
+    motion, raw_motion, kept = merge_and_decode(models, result.tokens, gestures, dropped,
+                                                result.duration_s, options, custom=custom)
+    edit_s = time.perf_counter() - t1
+    history = [*result.timeline.get(EDITS_KEY, []), *(e.describe() for e in edits)]
+    edited = SynthResult(motion, raw_motion, result.tokens, result.words, result.beats, kept,
+                         dropped, result.duration_s, result.speech, options,
+                         {"edit": edit_s}, [], result.timeline.get("models", {}))
+    outputs = write_outputs(edited, result.folder, video=video, viewer=viewer,
+                            progress=progress, extra={EDITS_KEY: history})
+    timings = {"model_loading": loading, "merge_and_decode": edit_s, **outputs}
+    return "\n".join([f"edited: {'; '.join(e.describe() for e in edits)}",
+                      summary(edited, result.folder, timings)])

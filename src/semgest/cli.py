@@ -124,6 +124,25 @@ def _library_assign_ids(args: argparse.Namespace) -> None:
     print(f"wrote {assign_ids_in_folder(args.library_dir, args.scheme, seed=args.seed)}")
 
 
+def _library_similar(args: argparse.Namespace) -> None:
+    import os
+    import sys
+
+    from semgest.edit.commands import similar_command
+    from semgest.pipeline import PACKAGE_MODELS
+
+    tokenizer = (args.tokenizer or os.environ.get("SEMGEST_TOKENIZER")
+                 or PACKAGE_MODELS / "tokenizer")
+    variant = int(args.variant) if args.variant.isdigit() else args.variant
+    print(similar_command(args.gesture, args.base, library=args.library, tokenizer_dir=tokenizer,
+                          threshold=args.threshold, top=args.top, json_out=args.json,
+                          add_to=args.add_to, vision_url=args.vision_url,
+                          vision_model=args.vision_model, variant=variant,
+                          parts=tuple(args.parts.split(",")), max_per_file=args.per_clip,
+                          centre=args.centre, cache=not args.no_cache,
+                          progress=sys.stderr.isatty() and not args.json))
+
+
 def _add_library_commands(sub) -> None:
     library = sub.add_parser("library", help="the gesture library: list, show, render, import")
     actions = library.add_subparsers(dest="library_command", metavar="ACTION", required=True)
@@ -151,6 +170,24 @@ def _add_library_commands(sub) -> None:
     seg.add_argument("-o", "--output", type=Path, required=True)
     seg.add_argument("--ids", choices=["semantic", "naive"], help="also assign identifiers")
     seg.add_argument("--seed", type=int, default=0)
+    similar = with_library(action("similar", _library_similar,
+                                  "find motion like a gesture in other motion (Sec. 7.4)"))
+    similar.add_argument("gesture", help="library gesture identifier")
+    similar.add_argument("--in", dest="base", required=True, help="motion base: READER:PATH")
+    similar.add_argument("--tokenizer", type=Path,
+                         help="tokenizer folder (default: $SEMGEST_TOKENIZER or the demo's)")
+    similar.add_argument("--variant", default="0", help="which clip of the gesture")
+    similar.add_argument("--threshold", type=float, help="keep matches at most this far")
+    similar.add_argument("--top", type=int, help="keep the best K (default 10)")
+    similar.add_argument("--per-clip", type=int, help="at most N matches per file")
+    similar.add_argument("--parts", default="body,hands", help="body, hands or both")
+    similar.add_argument("--centre", action="store_true",
+                         help="shift the query by the base's mean minus the library's")
+    similar.add_argument("--add-to", type=Path, help="add the matches as clips to this library")
+    similar.add_argument("--vision-url", help="OpenAI-compatible vision endpoint (filter)")
+    similar.add_argument("--vision-model", help="model name at that endpoint")
+    similar.add_argument("--no-cache", action="store_true", help="re-encode the base")
+    similar.add_argument("--json", action="store_true")
     ids = action("assign-ids", _library_assign_ids, "give every gesture a digit identifier")
     ids.add_argument("library_dir", type=Path)
     ids.add_argument("--scheme", choices=["semantic", "naive"], default="semantic")
@@ -413,6 +450,29 @@ def _add_edit_command(sub) -> None:
     edit.set_defaults(func=_edit)
 
 
+def _data_synthetic(args: argparse.Namespace) -> None:
+    from semgest.data.synthetic import build_synthetic_corpus
+
+    manifest = build_synthetic_corpus(args.output, speakers=args.speakers, share=args.share,
+                                      seed=args.seed, max_clips=args.max_clips)
+    print(f"wrote {args.output}: {manifest['num_clips']} clips, "
+          f"{manifest['total_seconds'] / 60:.1f} min of synthetic speech and motion")
+
+
+def _add_data_commands(sub) -> None:
+    data = sub.add_parser("data", help="build datasets")
+    what = data.add_subparsers(dest="data_command", metavar="ACTION", required=True)
+    syn = what.add_parser("synthetic", help="TTS speech of our corpus + procedural "
+                          "rhythmic motion (the demo generator's training data)")
+    syn.add_argument("-o", "--output", type=Path, required=True)
+    syn.add_argument("--speakers", type=int, default=3, help="voices/styles (default 3)")
+    syn.add_argument("--share", type=float, default=0.4,
+                     help="fraction of the train sentences each speaker says")
+    syn.add_argument("--seed", type=int, default=0)
+    syn.add_argument("--max-clips", type=int)
+    syn.set_defaults(func=_data_synthetic)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="semgest",
@@ -446,6 +506,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.set_defaults(func=_render)
     _add_library_commands(sub)
     _add_audio_commands(sub)
+    _add_data_commands(sub)
     _add_training_commands(sub)
     return parser
 

@@ -231,6 +231,7 @@ def synthesize(audio: str | Path, *, transcript: str | Path | None = None,
             beats = audio_beats(audio)
         with clock.stage("alignment"):
             words = _word_timings(audio, transcript, text, words)
+            _check_words_fit(words, duration, audio)
         with clock.stage("retrieval"):
             placements = _retrieve(models, words, options) if options.semantic else []
         with clock.stage("generation"):
@@ -268,6 +269,15 @@ def _word_timings(audio: Path, transcript, text: str | None, words: Words | None
                       "for semantic gestures)", stacklevel=3)
         return Words()
     return words if words.has_times else align(audio, words).words
+
+
+def _check_words_fit(words: Words, duration: float, audio: Path) -> None:
+    ends = [w.end for w in words if w.end is not None]
+    if ends and max(ends) > duration + 0.5:
+        late = sum(1 for w in words if w.start is not None and w.start >= duration)
+        warnings.warn(f"the transcript runs {max(ends) - duration:.1f} s past the end of "
+                      f"{audio.name} ({late} words start after it): does it belong to this "
+                      "audio?", stacklevel=3)
 
 
 def _retrieve(models: Models, words: Words, options: SynthOptions) -> list:

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+import soundfile as sf
 from pipeline_fakes import WORDS
 
 from semgest.errors import SemgestError
@@ -65,6 +66,18 @@ def test_words_past_the_audio_are_dropped_and_reported(models, speech, tmp_path)
     result = synthesize(wav, transcript=late, models=models)
     assert result.gestures == []
     assert "after the audio ends" in result.dropped[0].reason
+    assert any("past the end of speech.wav" in w for w in result.warnings)
+
+
+def test_silent_audio_warns_and_still_gives_motion(models, tmp_path):
+    wav = tmp_path / "silence.wav"
+    sf.write(wav, np.zeros(32000, np.float32), 16000)
+    result = synthesize(wav, models=models)
+    assert result.motion.num_frames == round(2.0 * result.motion.fps)
+    assert any("silent" in w for w in result.warnings)
+    assert any("no transcript" in w for w in result.warnings)
+    with pytest.raises(SemgestError, match="silent"):  # nothing to align words to
+        synthesize(wav, text="hello there", models=models)
 
 
 def test_a_failed_write_leaves_the_previous_result_untouched(models, speech, tmp_path,

@@ -156,7 +156,6 @@ def test_init_from_fine_tunes_a_trained_tokenizer_on_combined_data(synthetic_spe
     tuned = train_tokenizer(combined, tmp_path / "tuned", "tiny", max_steps=2,
                             init_from=first, progress=False)
     before, after = GestureTokenizer.from_pretrained(first), GestureTokenizer.from_pretrained(tuned)
-    np.testing.assert_array_equal(before.stats.mean, after.stats.mean)  # kept, not refitted
     assert after.config == before.config
     changed = [k for k, v in after.model.state_dict().items()
                if v.dtype.is_floating_point and not np.allclose(v, before.model.state_dict()[k])]

@@ -8,6 +8,7 @@ folder and returns :class:`ClipSource` records in a stable (sorted) order.
 from __future__ import annotations
 
 import csv
+import json
 import logging
 import re
 from collections.abc import Callable
@@ -337,6 +338,32 @@ def find_folder(root: Path) -> list[ClipSource]:
     return sources
 
 
+# -- synthetic (semgest.data.synthetic) ---------------------------------------------------------
+_SYNTHETIC_META_KEYS = ("speaker", "length_scale", "pitch_semitones", "seconds", "text")
+
+
+def find_synthetic(root: Path) -> list[ClipSource]:
+    """Our synthetic corpus: ``NAME.{bvh,wav,words.json,meta.json}``; the meta file is
+    written last, so a clip without it is incomplete and skipped."""
+    sources = []
+    for meta_path in _files(root, ".meta.json"):
+        name = meta_path.name[: -len(".meta.json")]
+        motion = meta_path.with_name(name + ".bvh")
+        if not motion.is_file():
+            continue
+        try:
+            info = json.loads(meta_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as err:
+            raise SemgestError(f"not a readable clip metadata file ({err})", meta_path) from None
+        meta = _base_meta("synthetic", motion) | {"synthetic": True}
+        meta |= {k: info[k] for k in _SYNTHETIC_META_KEYS if k in info}
+        audio, words = meta_path.with_name(name + ".wav"), meta_path.with_name(name + ".words.json")
+        sources.append(ClipSource(motion, audio if audio.is_file() else None,
+                                  words if words.is_file() else None, meta))
+    _report_missing("synthetic", sources, "audio")
+    return sources
+
+
 # -- registry ------------------------------------------------------------------------------------
 READERS: dict[str, tuple[Callable[[Path], list[ClipSource]], str]] = {
     "seg": (find_seg, ".bvh"),
@@ -345,4 +372,5 @@ READERS: dict[str, tuple[Callable[[Path], list[ClipSource]], str]] = {
     "zeggs": (find_zeggs, ".bvh"),
     "bandai": (find_bandai, ".bvh"),
     "folder": (find_folder, ".bvh or .npz"),
+    "synthetic": (find_synthetic, ".bvh + .meta.json"),
 }

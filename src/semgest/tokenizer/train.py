@@ -254,7 +254,10 @@ def train_tokenizer(
     resume=..., max_minutes=M, quantizer="vq", transformer=False)``. ``max_minutes`` limits
     this run (it stops with a checkpoint); ``max_steps`` overrides the preset's step count.
     ``init_from`` (``--init-from DIR``) starts a new run from a trained tokenizer's weights
-    and normalisation (its config wins over the preset): fine-tuning on other data.
+    (its config wins over the preset): fine-tuning on other data. The normalisation is
+    refitted on the new data, since it may move joints the old data held still (authored
+    clips keep the legs fixed; a weight shift does not), which the old statistics would
+    blow up.
     """
     out_dir = Path(out_dir)
     rank, world = setup_distributed()
@@ -288,7 +291,6 @@ def train_tokenizer(
     if start is not None:
         _check_same_skeleton(start.skeleton, skeleton, init_from)
         tok.model.load_state_dict(start.model.state_dict())
-        tok.stats = stats = start.stats
     if checkpoint is not None:
         loaded, state = load_checkpoint(checkpoint, opt)
         tok.model.load_state_dict(loaded.model.state_dict())

@@ -1,0 +1,501 @@
+"""Procedural rhythmic co-speech motion: beat gestures timed to a speech recording.
+
+This is what the ``synthetic`` dataset pairs with TTS speech (no real speech-gesture
+corpus can ship with semgest). From the word timings, the audio beats and the loudness
+envelope of one utterance it plans *gesture units* (McNeill, Kendon): each unit starts
+from the rest pose with a preparation, has one or more *strokes* that land on audio beats
+or stressed (long content) words, a short post-stroke hold, and a retraction to rest.
+Stroke size follows loudness; a unit uses one hand or both; the head nods on stresses.
+
+The plan becomes keyframes of :mod:`semgest.library.authoring`, whose IK solver, hand
+shapes, breathing and sway turn it into a Motion on the default skeleton; on top come
+slow weight shifts of the pelvis with the feet kept planted.
+
+Keyframe positions are wrist targets [side, up, forward] in cm from the upper chest,
+side-relative (``side`` grows towards that hand's own side), as in the authoring format.
+Every stroke key is a local extremum of the wrist path (the interpolation is shape
+preserving), so the wrist stops exactly on the stroke time: a speed minimum on the beat.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from semgest.audio.transcript import Words, normalize_word
+from semgest.errors import SemgestError
+from semgest.library.authoring import REST, AuthoredClip, HandKey, Key, Phases, solve_clip
+from semgest.motion.motion import Motion
+from semgest.motion.rotations import axis_angle_to_quat, matrix_to_quat, quat_mul, quat_to_matrix
+from semgest.motion.skeleton import Skeleton
+from semgest.motion.skeletons import default_skeleton
+from semgest.retrieval.corpus import STOPWORDS
+
+FPS = 60.0
+HANDS = ("left", "right")
+
+STROKE_S = 0.2  # the stroke: from the raised preparation pose down onto the beat
+PREPARATION_S = 0.45  # from rest (or a low hold) up to the first raised pose of a unit
+RETRACTION_S = 0.6
+MIN_LEAD_S = 0.8  # no stroke before this (room for the preparation from rest)
+MIN_TAIL_S = 0.75  # ... nor this close to the end (room for the retraction)
+STRESS_MIN_LETTERS = 5
+STRESS_MIN_SECONDS = 0.28
+BEAT_IN_WORD_S = 0.08  # a beat this far outside a word still counts as on it
+# Seconds a hand needs between two units' strokes for a full rest, or for a low hold.
+FULL_REST_GAP_S = 0.3 + RETRACTION_S + 0.25 + PREPARATION_S + STROKE_S
+LOW_HOLD_GAP_S = 0.25 + 0.45 + 0.1 + 0.35 + STROKE_S
+END_REST_S = 0.3  # the last retraction ends this long before the clip does
+
+
+@dataclass(frozen=True)
+class SpeakerStyle:
+    """How one synthetic "speaker" gestures. Distances in cm, angles in degrees."""
+
+    name: str = "speaker"
+    amplitude: float = 1.0  # stroke size and spread of the gesture space
+    preferred_hand: str = "right"
+    one_hand_share: float = 0.5  # share of units made with one hand (mostly the preferred)
+    stroke_gap_s: float = 0.42  # shortest time between two strokes: the tempo of units
+    unit_break_s: float = 1.5  # strokes further apart than this start a new unit
+    beat_share: float = 0.7  # share of loud-enough unstressed beats that get a stroke
+    gesture_height_cm: float = 0.0  # the gesture space higher (+) or lower (-)
+    gesture_forward_cm: float = 0.0
+    rest_offset_cm: tuple[float, float, float] = (0.0, 0.0, 0.0)  # [side, up, forward]
+    nod_deg: float = 5.0
+    openness: float = 0.6  # 0: relaxed hands at strokes .. 1: open, spread hands
+    lean_deg: float = 2.0  # forward lean while gesturing
+    weight_shift_cm: float = 1.5
+    head_turn_deg: float = 5.0
+
+    def __post_init__(self) -> None:
+        if self.preferred_hand not in HANDS:
+            raise SemgestError(f"preferred_hand must be 'left' or 'right', "
+                               f"not {self.preferred_hand!r}")
+        if not 0.2 <= self.stroke_gap_s <= 3.0:
+            raise SemgestError(f"stroke_gap_s {self.stroke_gap_s} is outside 0.2 .. 3 s")
+        if not 0.0 < self.amplitude <= 2.0:
+            raise SemgestError(f"amplitude {self.amplitude} is outside (0, 2]")
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+def random_style(rng: np.random.Generator, name: str) -> SpeakerStyle:
+    """A plausible speaker drawn at random: variety for a synthetic corpus."""
+    def u(a: float, b: float) -> float:
+        return round(float(rng.uniform(a, b)), 3)
+
+    return SpeakerStyle(
+        name=name, amplitude=u(0.75, 1.3),
+        preferred_hand="right" if rng.random() < 0.75 else "left",
+        one_hand_share=u(0.3, 0.7), stroke_gap_s=u(0.36, 0.6), unit_break_s=u(1.2, 2.0),
+        beat_share=u(0.5, 0.9), gesture_height_cm=u(-4, 4), gesture_forward_cm=u(-3, 4),
+        rest_offset_cm=(u(-1.5, 2.0), u(-1.5, 2.0), u(-1.0, 3.0)), nod_deg=u(2.5, 7.0),
+        openness=u(0.2, 0.95), lean_deg=u(0.5, 3.5), weight_shift_cm=u(0.8, 2.5),
+        head_turn_deg=u(2.0, 8.0),
+    )
+
+
+# -- loudness --------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Loudness:
+    """An RMS envelope, normalised so that loud speech is about 1."""
+
+    times: np.ndarray
+    values: np.ndarray
+
+    def at(self, t: np.ndarray | float) -> np.ndarray:
+        return np.interp(t, self.times, self.values, left=0.0, right=0.0)
+
+
+def loudness_envelope(audio: np.ndarray, sample_rate: int, hop_s: float = 0.01) -> Loudness:
+    """RMS (librosa) of mono audio, divided by its 95th percentile over voiced frames."""
+    import librosa
+
+    hop = max(1, round(hop_s * sample_rate))
+    rms = librosa.feature.rms(y=np.asarray(audio, np.float32), frame_length=4 * hop,
+                              hop_length=hop, center=True)[0].astype(np.float64)
+    voiced = rms[rms > 0.1 * rms.max()] if rms.size and rms.max() > 0 else rms
+    scale = float(np.percentile(voiced, 95)) if voiced.size else 1.0
+    values = np.clip(rms / max(scale, 1e-9), 0.0, 1.5)
+    return Loudness(np.arange(len(values)) * hop / sample_rate, values)
+
+
+# -- the plan ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Stroke:
+    time: float
+    strength: float  # 0 .. ~1.3, from loudness (and stress)
+    stressed: bool
+    word: str | None = None
+
+
+@dataclass
+class Unit:
+    strokes: list[Stroke]
+    hands: tuple[str, ...]  # ("right",), ("left",) or both
+    home: np.ndarray  # [side, up, forward] centre of the unit's strokes
+    palm: str
+    fingers: str | None
+    shape: str  # hand shape at the strokes
+    prep_shape: str
+
+    @property
+    def start(self) -> float:
+        return self.strokes[0].time
+
+    @property
+    def end(self) -> float:
+        return self.strokes[-1].time
+
+
+@dataclass
+class GesturePlan:
+    duration: float
+    units: list[Unit] = field(default_factory=list)
+
+    @property
+    def strokes(self) -> list[Stroke]:
+        return [s for u in self.units for s in u.strokes]
+
+    def summary(self) -> dict:
+        """What a clip's metadata records: strokes and units, in seconds."""
+        return {
+            "strokes": [{"time": round(s.time, 4), "strength": round(s.strength, 3),
+                         "stressed": s.stressed, "word": s.word} for s in self.strokes],
+            "units": [{"start": round(u.start, 4), "end": round(u.end, 4),
+                       "hands": list(u.hands), "shape": u.shape} for u in self.units],
+        }
+
+
+def is_stressed(word: str, start: float, end: float) -> bool:
+    """A content word that is long in letters or in time: likely to carry a stress."""
+    bare = normalize_word(word)
+    if not bare or bare in STOPWORDS:
+        return False
+    return len(bare) >= STRESS_MIN_LETTERS or end - start >= STRESS_MIN_SECONDS
+
+
+def _check_inputs(words: Words, duration: float) -> None:
+    if not (duration > 0 and np.isfinite(duration)):
+        raise SemgestError(f"the motion's duration must be positive, got {duration}")
+    untimed = [w.word for w in words if not w.has_time]
+    if untimed:
+        raise SemgestError(f"{len(untimed)} words have no times (e.g. {untimed[0]!r}); "
+                           "procedural motion needs word timings")
+
+
+def candidate_strokes(words: Words, beats: np.ndarray, loudness: Loudness
+                      ) -> tuple[list[Stroke], list[Stroke]]:
+    """Stressed-word strokes (on the word's first beat, else a third into it) and
+    strokes on the other beats that fall inside a word."""
+    beats = np.sort(np.asarray(beats, dtype=float))
+    stressed, used = [], set()
+    for w in words:
+        if w.end - w.start <= 0 or not is_stressed(w.word, w.start, w.end):
+            continue
+        first_part = w.start + 0.6 * (w.end - w.start)
+        inside = np.flatnonzero((beats >= w.start - BEAT_IN_WORD_S) & (beats <= first_part))
+        t = float(beats[inside[0]]) if inside.size else w.start + 0.33 * (w.end - w.start)
+        used.update(inside.tolist()[:1])
+        stressed.append(Stroke(t, float(loudness.at(t)) + 0.2, True, w.word))
+    others = []
+    spans = np.array([(w.start, w.end) for w in words if w.end > w.start]).reshape(-1, 2)
+    for k, t in enumerate(beats):
+        on_word = np.any((spans[:, 0] - BEAT_IN_WORD_S <= t) & (t <= spans[:, 1]))
+        if k not in used and on_word:
+            others.append(Stroke(float(t), float(loudness.at(t)), False))
+    return stressed, others
+
+
+def select_strokes(stressed: list[Stroke], others: list[Stroke], style: SpeakerStyle,
+                   duration: float, rng: np.random.Generator) -> list[Stroke]:
+    """Greedy: stressed words first, then loud beats, never closer than the style's gap."""
+    loud = [s for s in others if s.strength > 0.35 and rng.random() < style.beat_share]
+    ranked = stressed + sorted(loud, key=lambda s: -s.strength)
+    chosen: list[Stroke] = []
+    for s in ranked:
+        if not MIN_LEAD_S <= s.time <= duration - MIN_TAIL_S:
+            continue
+        if all(abs(s.time - c.time) >= style.stroke_gap_s for c in chosen):
+            chosen.append(s)
+    return sorted(chosen, key=lambda s: s.time)
+
+
+def _pauses(words: Words, min_gap: float = 0.3) -> list[tuple[float, float]]:
+    return [(a.end, b.start) for a, b in itertools.pairwise(words) if b.start - a.end >= min_gap]
+
+
+def group_units(strokes: list[Stroke], words: Words, style: SpeakerStyle,
+                rng: np.random.Generator) -> list[list[Stroke]]:
+    """Consecutive strokes in one unit unless far apart or split by a speech pause."""
+    pauses = _pauses(words)
+    groups: list[list[Stroke]] = []
+    for s in strokes:
+        if groups:
+            last = groups[-1][-1].time
+            paused = any(last < a and b < s.time for a, b in pauses)
+            long_unit = len(groups[-1]) >= 3 and rng.random() < 0.25  # change hands now and then
+            apart = s.time - last >= LOW_HOLD_GAP_S  # room to lower the hands between
+            if not apart or (s.time - last <= style.unit_break_s and not paused
+                             and not long_unit):
+                groups[-1].append(s)
+                continue
+        groups.append([s])
+    return groups
+
+
+_STROKE_SHAPES = ("relaxed", "half_open", "cupped", "open", "flat")  # by openness
+_PALMS = ("in up", "in", "down in", "up")
+
+
+def _unit_for(strokes: list[Stroke], style: SpeakerStyle, rng: np.random.Generator) -> Unit:
+    other = "left" if style.preferred_hand == "right" else "right"
+    if rng.random() < style.one_hand_share:
+        hands: tuple[str, ...] = (style.preferred_hand if rng.random() < 0.8 else other,)
+    else:
+        hands = HANDS
+    side = rng.uniform(16.0, 23.0) if len(hands) == 2 else rng.uniform(10.0, 19.0)
+    home = np.array([side, rng.uniform(-10.0, -1.0) + style.gesture_height_cm,
+                     rng.uniform(27.0, 33.0) + style.gesture_forward_cm])
+    level = np.clip(style.openness + rng.normal(0.0, 0.2), 0.0, 0.999)
+    shape = _STROKE_SHAPES[int(level * len(_STROKE_SHAPES))]
+    palm = _PALMS[int(rng.integers(len(_PALMS)))]
+    fingers = "forward" if rng.random() < 0.6 else None
+    return Unit(strokes, hands, home, palm, fingers, shape,
+                prep_shape="half_open" if level > 0.3 else "relaxed")
+
+
+def plan_gestures(words: Words, beats: np.ndarray, loudness: Loudness, style: SpeakerStyle,
+                  duration: float, seed: int = 0) -> GesturePlan:
+    """Which strokes, grouped into which units, made by which hands, where."""
+    _check_inputs(words, duration)
+    rng = np.random.default_rng(seed)
+    stressed, others = candidate_strokes(words, beats, loudness)
+    strokes = select_strokes(stressed, others, style, duration, rng)
+    units = [_unit_for(g, style, rng) for g in group_units(strokes, words, style, rng)]
+    return GesturePlan(duration, units)
+
+
+# -- keyframes -----------------------------------------------------------------------------------
+class _Timeline:
+    """Per-part key lists, strictly increasing by at least one frame.
+
+    The planner leaves room between keys; a key that would still land on or before the
+    part's previous one is dropped (moving it instead would make the part jump)."""
+
+    def __init__(self, duration: float, fps: float):
+        self.duration, self.fps = duration, fps
+        self.parts: dict[str, list[tuple[int, object]]] = {}
+
+    def last_time(self, part: str) -> float:
+        keys = self.parts.get(part)
+        return keys[-1][0] / self.fps if keys else 0.0
+
+    def add(self, part: str, t: float, value) -> None:
+        frame = round(t * self.fps)
+        keys = self.parts.setdefault(part, [])
+        if (not keys or frame > keys[-1][0]) and 1 <= frame < round(self.duration * self.fps):
+            keys.append((frame, value))
+
+    def keys(self) -> list[Key]:
+        by_frame: dict[int, dict] = {}
+        for part, keys in self.parts.items():
+            for frame, value in keys:
+                by_frame.setdefault(frame, {})[part] = value
+        return [Key(t=f / self.fps, **parts) for f, parts in sorted(by_frame.items())]
+
+
+def _hand_key(at, shape: str, palm: str, fingers: str | None, elbow: str = "down out",
+              lift: float = 0.0) -> HandKey:
+    return HandKey(at=[float(v) for v in at], elbow=elbow, shape=shape, palm=palm,
+                   fingers=fingers or "along", lift=lift)
+
+
+def _rest_key(style: SpeakerStyle, low: bool = False) -> HandKey:
+    """The speaker's rest; ``low``: a relaxed low hold in front, between close units."""
+    at = np.asarray(REST.at) + np.asarray(style.rest_offset_cm)
+    if low:
+        return _hand_key(at + np.array([-2.0, 8.0, 12.0]), "relaxed", "in", None,
+                         elbow="out down down back")
+    return REST.model_copy(update={"at": [float(v) for v in at]})
+
+
+
+
+def _next_use(units: list[Unit], k: int, hand: str) -> float | None:
+    """The first stroke time of the next unit after ``k`` that uses ``hand``."""
+    return next((u.start for u in units[k + 1:] if hand in u.hands), None)
+
+
+def _add_hand_unit(line: _Timeline, unit: Unit, hand: str, style: SpeakerStyle, scale: float,
+                   next_use: float | None, rng: np.random.Generator) -> None:
+    """Preparation, strokes (raised pose -> down on the beat), hold, retraction."""
+    amp = style.amplitude * scale
+    first = unit.strokes[0].time
+    # From rest (or a low hold) up to the first raised pose; none when the hand is
+    # still holding from the last unit: it then goes straight to the raised pose.
+    if first - STROKE_S - PREPARATION_S > line.last_time(hand) + 0.1:
+        line.add(hand, first - STROKE_S - PREPARATION_S, _current_key(line, hand, style))
+    for i, s in enumerate(unit.strokes):
+        size = amp * (4.0 + 9.0 * min(s.strength, 1.3))
+        x = unit.home[0] + rng.uniform(-2.0, 2.0) * amp
+        raised = [x, unit.home[1] + 0.6 * size, unit.home[2] - 0.25 * size]
+        down = [x, unit.home[1] - 0.4 * size, unit.home[2] + 0.2 * size]
+        if s.time - STROKE_S > line.last_time(hand) + 0.1:  # else it rebounds off the last
+            line.add(hand, s.time - STROKE_S,
+                     _hand_key(raised, unit.prep_shape, unit.palm, unit.fingers))
+        line.add(hand, s.time, _hand_key(down, unit.shape, unit.palm, unit.fingers,
+                                         lift=1.5 * s.strength * amp))
+        following = unit.strokes[i + 1].time if i + 1 < len(unit.strokes) else next_use
+        room = (following if following is not None else line.duration - END_REST_S) - s.time
+        rebound = [x, down[1] + 0.2 * size, down[2] - 0.1 * size]
+        if i + 1 < len(unit.strokes):
+            if room > 2 * STROKE_S + 0.15:
+                line.add(hand, s.time + min(0.3, 0.4 * room),
+                         _hand_key(rebound, unit.prep_shape, unit.palm, unit.fingers))
+        else:
+            _end_unit(line, unit, hand, style, s.time, rebound, next_use, rng)
+
+
+def _end_unit(line: _Timeline, unit: Unit, hand: str, style: SpeakerStyle, last: float,
+              rebound: list[float], next_use: float | None, rng: np.random.Generator) -> None:
+    """Post-stroke hold, then retraction to rest, to a low hold, or none (close units)."""
+    gap = (next_use - last) if next_use is not None else np.inf
+    end_room = line.duration - END_REST_S - last
+    hold = min(0.3 + rng.uniform(0.0, 0.2), 0.35 * min(gap, end_room))
+    line.add(hand, last + hold, _hand_key(rebound, unit.prep_shape, unit.palm, unit.fingers))
+    if gap >= FULL_REST_GAP_S:
+        line.add(hand, last + hold + min(RETRACTION_S, end_room - hold), _rest_key(style))
+    elif gap >= LOW_HOLD_GAP_S:
+        line.add(hand, last + hold + 0.45, _rest_key(style, low=True))
+
+
+def _current_key(line: _Timeline, hand: str, style: SpeakerStyle) -> HandKey:
+    keys = line.parts.get(hand)
+    return keys[-1][1] if keys else _rest_key(style)
+
+
+def _add_torso(line: _Timeline, unit: Unit, style: SpeakerStyle) -> None:
+    yaw = 0.0
+    if len(unit.hands) == 1:  # turn a little towards the gesturing hand (+ yaw: its left)
+        yaw = 2.0 if unit.hands[0] == "left" else -2.0
+    start = unit.start - STROKE_S - 0.2
+    if start > line.last_time("torso") + 0.3:
+        line.add("torso", start, [style.lean_deg, yaw, 0.0])
+    line.add("torso", unit.end + 0.3, [0.6 * style.lean_deg, 0.5 * yaw, 0.0])
+
+
+def _add_head(line: _Timeline, plan: GesturePlan, style: SpeakerStyle,
+              rng: np.random.Generator) -> None:
+    """Nods on strokes (full on stressed words), and a slow turn per unit."""
+    strokes = plan.strokes
+    yaw = 0.0
+    for unit in plan.units:
+        if len(unit.hands) == 1:
+            toward = 1.0 if unit.hands[0] == "left" else -1.0
+            yaw = toward * style.head_turn_deg * rng.uniform(0.3, 1.0)
+        else:
+            yaw = style.head_turn_deg * rng.uniform(-0.6, 0.6)
+        for s in unit.strokes:
+            k = strokes.index(s)
+            after = strokes[k + 1].time - s.time if k + 1 < len(strokes) else 0.8
+            nod = style.nod_deg * (1.0 if s.stressed else 0.35) * min(s.strength, 1.2)
+            if s.time - 0.15 > line.last_time("head") + 0.1:
+                line.add("head", s.time - 0.15, [-0.2 * nod, yaw, 0.0])
+            line.add("head", s.time, [nod, yaw, 0.0])
+            line.add("head", s.time + min(0.3, 0.45 * after), [0.2 * nod, yaw, 0.0])
+    if plan.units:
+        line.add("head", plan.units[-1].end + 0.8, [0.0, 0.3 * yaw, 0.0])
+
+
+def plan_keys(plan: GesturePlan, style: SpeakerStyle, seed: int = 0, fps: float = FPS
+              ) -> list[Key]:
+    rng = np.random.default_rng([seed, 1])
+    line = _Timeline(plan.duration, fps)
+    settle = min(0.35, plan.duration / 3)
+    if not plan.units or plan.units[0].start - STROKE_S - PREPARATION_S > settle + 0.1:
+        for hand in HANDS:  # settle from the neutral rest into this speaker's rest
+            line.add(hand, settle, _rest_key(style))
+    for k, unit in enumerate(plan.units):
+        for hand in unit.hands:
+            scale = 1.0 if hand == style.preferred_hand or len(unit.hands) == 1 else 0.8
+            _add_hand_unit(line, unit, hand, style, scale, _next_use(plan.units, k, hand), rng)
+        _add_torso(line, unit, style)
+    _add_head(line, plan, style, rng)
+    for hand in HANDS:
+        if line.last_time(hand) < plan.duration - END_REST_S - 0.3:
+            line.add(hand, plan.duration - END_REST_S, _rest_key(style))
+    return line.keys()
+
+
+# -- motion ------------------------------------------------------------------------------------
+def plan_to_motion(plan: GesturePlan, style: SpeakerStyle, seed: int = 0,
+                   skeleton: Skeleton | None = None, fps: float = FPS) -> Motion:
+    skeleton = skeleton if skeleton is not None else default_skeleton()
+    keys = plan_keys(plan, style, seed, fps)
+    # model_construct: a procedural clip may be longer than a library gesture (12 s cap);
+    # the keys themselves are validated Key objects.
+    clip = AuthoredClip.model_construct(duration=plan.duration, keys=keys or [Key(t=0.1)],
+                                        phases=Phases(stroke=(0.0, 0.1), hold=0.1))
+    motion = solve_clip(clip, skeleton, fps, seed=f"procedural-{seed}")
+    return shift_weight(motion, style.weight_shift_cm, np.random.default_rng([seed, 2]))
+
+
+def procedural_motion(words: Words, beats: np.ndarray, loudness: Loudness,
+                      style: SpeakerStyle, duration: float, seed: int = 0,
+                      skeleton: Skeleton | None = None, fps: float = FPS
+                      ) -> tuple[Motion, GesturePlan]:
+    """Rhythmic co-speech motion for one utterance, and the plan it follows."""
+    plan = plan_gestures(words, beats, loudness, style, duration, seed)
+    return plan_to_motion(plan, style, seed, skeleton, fps), plan
+
+
+# -- weight shifts ---------------------------------------------------------------------------
+def shift_weight(motion: Motion, amount_cm: float, rng: np.random.Generator) -> Motion:
+    """Slow sideways pelvis shifts with a matching hip roll; the legs are re-aimed so that
+    the feet stay planted and flat, and the chest counter-rolls to keep the torso upright."""
+    sk = motion.skeleton
+    t = np.arange(motion.num_frames) / motion.fps
+    periods, phases = rng.uniform(6.0, 13.0, 2), rng.uniform(0, 2 * np.pi, 2)
+    shift = amount_cm * (0.7 * np.sin(2 * np.pi * t / periods[0] + phases[0])
+                         + 0.3 * np.sin(2 * np.pi * t / periods[1] + phases[1]))
+    ankles_before = motion.positions()[:, [sk.index("LeftAnkle"), sk.index("RightAnkle")]]
+    out = motion.copy()
+    out.root_translation[:, 0] += shift
+    roll = np.radians(0.8) * shift / max(amount_cm, 1e-6)  # hips drop on the unloaded side
+    hips_roll = axis_angle_to_quat(np.stack([0 * roll, 0 * roll, roll], 1))
+    chest_counter = axis_angle_to_quat(np.stack([0 * roll, 0 * roll, -0.8 * roll], 1))
+    hips, chest = sk.index("Hips"), sk.index("Chest")
+    out.rotations[:, hips] = quat_mul(hips_roll, out.rotations[:, hips])
+    out.rotations[:, chest] = quat_mul(chest_counter, out.rotations[:, chest])
+    _plant_feet(out, ankles_before[0])
+    return out
+
+
+def _plant_feet(motion: Motion, ankle_targets: np.ndarray) -> None:
+    """Aim each straight leg at its planted ankle; the ankle undoes the leg's rotation."""
+    sk = motion.skeleton
+    glob, pos = motion.forward_kinematics()
+    for k, side in enumerate(("Left", "Right")):
+        hip, knee, ankle = (sk.index(side + n) for n in ("Hip", "Knee", "Ankle"))
+        parent_rot = glob[:, sk.parents[hip]]
+        rest_leg = sk.offsets[knee] + sk.offsets[ankle]
+        wanted = np.einsum("tba,tb->ta", parent_rot, ankle_targets[k] - pos[:, hip])
+        aim = _shortest_arc(np.broadcast_to(rest_leg, wanted.shape), wanted)
+        motion.rotations[:, hip] = matrix_to_quat(aim)
+        leg_rot = parent_rot @ aim @ quat_to_matrix(motion.rotations[:, knee])
+        motion.rotations[:, ankle] = matrix_to_quat(np.swapaxes(leg_rot, -1, -2))
+
+
+def _shortest_arc(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Rotation matrices ``[T, 3, 3]`` turning directions ``a`` onto ``b`` the short way."""
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
+    axis = np.cross(a, b)
+    angle = np.arctan2(np.linalg.norm(axis, axis=-1), np.sum(a * b, axis=-1))
+    rotvec = axis / np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-12)
+    return quat_to_matrix(axis_angle_to_quat(rotvec * angle[:, None]))

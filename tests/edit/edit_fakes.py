@@ -1,0 +1,52 @@
+"""Helpers for the editing tests: a tiny real tokenizer, synthetic motion, pasting clips."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from semgest.motion import Motion
+from semgest.motion.features import FeatureStats, motion_to_features
+from semgest.motion.skeletons import default_skeleton
+from semgest.tokenizer import GestureTokenizer, get_preset
+
+GESTURE = "thumbs_up"
+PASTE_AT = 160  # frames: a whole number of window strides (2 tokens of 4 frames)
+
+
+def wobble(frames: int, seed: int, fps: float = 60.0) -> Motion:
+    """Smooth random joint rotations on the default skeleton, standing still."""
+    rng = np.random.default_rng(seed)
+    sk = default_skeleton()
+    t = np.arange(frames)[:, None, None] / fps
+    freq = rng.uniform(0.3, 1.5, (1, len(sk), 3))
+    phase = rng.uniform(0, 2 * np.pi, (1, len(sk), 3))
+    rotvec = 0.25 * np.sin(2 * np.pi * freq * t + phase)
+    quats = Rotation.from_rotvec(rotvec.reshape(-1, 3)).as_quat().reshape(frames, len(sk), 4)
+    root = np.zeros((frames, 3))
+    root[:, 1] = sk.offsets[0, 1] if sk.offsets[0, 1] > 1 else 95.0
+    return Motion(sk, fps, root, quats)
+
+
+def paste(base: Motion, clip: Motion, at: int) -> Motion:
+    """``base`` with ``clip`` written over its frames from ``at`` (root moved to meet it)."""
+    out = base.copy()
+    n = clip.num_frames
+    out.rotations[at:at + n] = clip.rotations
+    shift = base.root_translation[at] - clip.root_translation[0]
+    shift[1] = 0.0
+    out.root_translation[at:at + n] = clip.root_translation + shift
+    return out
+
+
+def tiny_tokenizer(motions: list[Motion], seed: int = 0) -> GestureTokenizer:
+    """The ``tiny`` preset with statistics from ``motions`` and random weights."""
+    import torch
+
+    torch.manual_seed(seed)
+    stats = FeatureStats.fit([motion_to_features(m)[0] for m in motions])
+    tok = GestureTokenizer(replace(get_preset("tiny").model), motions[0].skeleton, stats)
+    tok.encode(motions[0])  # initialises the codebooks
+    return tok

@@ -119,11 +119,18 @@ def load_models(model_dir: str | Path | None = None, library=None) -> Models:
     ``None`` is the packaged demo. Raises :class:`SemgestError` naming what is missing or
     does not fit together.
     """
+    import os
+
+    import torch
+
     from semgest.generator import GestureGenerator
     from semgest.library import load_library
     from semgest.library.tokens import TokenLibrary
     from semgest.tokenizer import GestureTokenizer
 
+    # Generation and decoding are many small ops: extra threads only wait on each other
+    # (measured 25x slower on a busy 2-core machine). $SEMGEST_THREADS overrides.
+    torch.set_num_threads(int(os.environ.get("SEMGEST_THREADS", "1")))
     folder = Path(model_dir) if model_dir is not None else PACKAGE_MODELS
     if not folder.is_dir():
         raise SemgestError("model folder not found", folder)

@@ -108,3 +108,19 @@ def test_mismatched_or_missing_models_fail_clearly(model_dir, tmp_path):
     (other / "tokenizer").symlink_to(model_dir / "tokenizer")
     with pytest.raises(SemgestError, match="trained for another tokenizer"):
         load_models(other)
+
+
+def test_a_tokenizer_for_another_skeleton_is_refused(model_dir, tmp_path):
+    from skeleton_fakes import beat_like_skeleton, random_motion
+
+    from semgest.motion.features import FeatureStats, motion_to_features
+    from semgest.tokenizer import GestureTokenizer
+    from semgest.tokenizer import get_preset as tokenizer_preset
+
+    motion = random_motion(beat_like_skeleton(), frames=64, fps=60.0)
+    stats = FeatureStats.fit([motion_to_features(motion)[0]])
+    GestureTokenizer(tokenizer_preset("tiny").model, motion.skeleton, stats).save_pretrained(
+        tmp_path / "other" / "tokenizer")
+    (tmp_path / "other" / "generator").symlink_to(model_dir / "generator")
+    with pytest.raises(SemgestError, match="tokenizer is for another skeleton"):
+        load_models(tmp_path / "other")

@@ -111,12 +111,13 @@ class GestureGenerator:
     def generate(self, audio_features: np.ndarray, seed_tokens: Tokens | None = None,
                  top_k: int | None = 5, temperature: float = 1.0, seed: int = 0, *,
                  use_cache: bool = True, carry: int | None = None,
-                 stats: SamplingStats | None = None) -> Tokens:
+                 stats: SamplingStats | None = None, fast: bool = True) -> Tokens:
         """Tokens for every row of ``audio_features`` (one row per token step, e.g. from
         :func:`semgest.audio.features.audio_features` at ``config.token_rate``).
 
         ``seed_tokens`` (a seed pose, e.g. the tokens of a rest pose) become the first
         steps of the result unchanged and the sampled steps continue from them.
+        ``fast=False`` runs the reference module-by-module sampler (same codes, slower).
         """
         ctx = self.audio_context(audio_features)
         seed_codes = None
@@ -125,7 +126,8 @@ class GestureGenerator:
             self._check_codes(seed_codes)
         self.model.eval()
         codes = sample_codes(self.model, ctx, seed_codes, top_k=top_k, temperature=temperature,
-                             seed=seed, use_cache=use_cache, carry=carry, stats=stats).numpy()
+                             seed=seed, use_cache=use_cache, carry=carry, stats=stats,
+                             fast=fast).numpy()
         r, cfg = self.config.codebooks, self.config
         return Tokens(codes[:r].copy(), codes[r:].copy(), len(ctx) * cfg.downsample, cfg.fps)
 

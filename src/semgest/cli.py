@@ -260,8 +260,31 @@ def _train_generator(args: argparse.Namespace) -> None:
 def _eval_generator(args: argparse.Namespace) -> None:
     from semgest.generator.evaluate import evaluate_generator
 
-    metrics = evaluate_generator(args.model, args.data)
+    metrics = evaluate_generator(args.model, args.data, beat_align=not args.no_beat_align,
+                                 seed=args.seed)
     print(json.dumps(metrics) if args.json else json.dumps(metrics, indent=1))
+
+
+def _train_encoder(args: argparse.Namespace) -> None:
+    if args.train_command == "fgd-encoder":
+        from semgest.eval.fgd import train_fgd_encoder as train
+    else:
+        from semgest.eval.semantic import train_sc_encoder as train
+    out = train(args.data, args.output, args.preset, max_minutes=args.max_minutes,
+                max_steps=args.max_steps, max_clips=args.max_clips, seed=args.seed)
+    print(f"wrote {out}")
+
+
+def _eval_synth(args: argparse.Namespace) -> None:
+    from semgest.eval.synth_eval import evaluate_synth
+
+    result = evaluate_synth(
+        args.data, runs=args.runs, seed=args.seed, out_dir=args.output, model_dir=args.model,
+        library=args.library, fgd_encoder=args.fgd_encoder, sc_encoder=args.sc_encoder,
+        reference=args.reference, max_items=args.max_items,
+        option_overrides={"retriever": args.retriever} if args.retriever else None,
+        progress=not args.json)
+    print(json.dumps(result) if args.json else f"wrote {args.output}/report.md")
 
 
 def _eval_tokenizer(args: argparse.Namespace) -> None:
@@ -322,6 +345,19 @@ def _add_training_commands(sub) -> None:
     gen.add_argument("--max-minutes", type=float)
     gen.add_argument("--seed", type=int)
     gen.set_defaults(func=_train_generator)
+    for name, what_for, default in (
+            ("fgd-encoder", "motion autoencoder of the FGD metric", None),
+            ("sc-encoder", "contrastive gesture-text encoder of the Semantic Score", "library")):
+        enc = what.add_parser(name, help=what_for)
+        enc.add_argument("--data", required=default is None, default=default,
+                         help="READER:PATH, 'library', or several joined by commas")
+        enc.add_argument("-o", "--output", type=Path, required=True)
+        enc.add_argument("--preset", choices=["tiny", "demo"], default="demo")
+        enc.add_argument("--max-minutes", type=float)
+        enc.add_argument("--max-steps", type=int)
+        enc.add_argument("--max-clips", type=int)
+        enc.add_argument("--seed", type=int)
+        enc.set_defaults(func=_train_encoder)
     ret = what.add_parser("retriever", help="LoRA fine-tuning of the local LLM")
     ret.add_argument("--library", type=Path, help="library folder (default: shipped)")
     ret.add_argument("-o", "--output", type=Path, required=True)
@@ -342,7 +378,24 @@ def _add_training_commands(sub) -> None:
     gen.add_argument("--model", type=Path, required=True)
     gen.add_argument("--data", required=True)
     gen.add_argument("--json", action="store_true")
+    gen.add_argument("--no-beat-align", action="store_true", help="skip BeatAlign")
+    gen.add_argument("--seed", type=int, default=0)
     gen.set_defaults(func=_eval_generator)
+    syn = what.add_parser("synth", help="the paper's Table 2: FGD, SC, BeatAlign, diversity")
+    syn.add_argument("--data", required=True,
+                     help="a dataset with audio (beat2:, synthetic:, ...) or corpus[:test]")
+    syn.add_argument("--runs", type=int, default=10)
+    syn.add_argument("--seed", type=int, default=0)
+    syn.add_argument("-o", "--output", type=Path, default=Path("eval-synth"))
+    syn.add_argument("--model", type=Path, help="model folder (default: the packaged demo)")
+    syn.add_argument("--library", type=Path)
+    syn.add_argument("--fgd-encoder", type=Path)
+    syn.add_argument("--sc-encoder", type=Path)
+    syn.add_argument("--reference", help="real motion for FGD when --data has none")
+    syn.add_argument("--max-items", type=int)
+    syn.add_argument("--retriever", choices=["local", "embedding", "openai"])
+    syn.add_argument("--json", action="store_true")
+    syn.set_defaults(func=_eval_synth)
     ret = what.add_parser("retriever", help="identifier validity, placement F1, density")
     _add_backend_options(ret)
     ret.add_argument("--split", default="test")

@@ -1,0 +1,393 @@
+"""Frechet Gesture Distance (Yoon et al. 2020): a motion autoencoder's feature space, and the
+Frechet distance between the Gaussians of real and generated segments' features there.
+
+The encoder reads the normalised motion features of :mod:`semgest.motion.features` (four
+root values and a 6D rotation per joint) at 30 fps and is trained as an autoencoder on a
+dataset's motion: 1D convolutions with ``layers`` stride-2 stages down to ``latent_dim``
+channels, a mirrored decoder, L1 on features and on their frame-to-frame velocity. A
+segment's feature vector is the time average of its latent sequence, so segments of any
+length (sentence-level, as the paper computes FGD) get one vector each.
+
+A saved encoder is a folder with ``config.json`` (network, skeleton, training meta),
+``model.safetensors`` and ``feature_stats.safetensors``; nothing in it runs code.
+
+``semgest train fgd-encoder --data SPEC -o DIR [--preset demo] [--max-minutes M]`` ->
+:func:`train_fgd_encoder`. FGD values depend on the encoder: compare them only between
+systems scored with the same encoder folder.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+from semgest.config_io import CONFIG_FILE, DictConfig, read_model_config
+from semgest.errors import SemgestError
+from semgest.eval.data import iter_clips, on_default_skeleton, resampled
+from semgest.io_utils import atomic_path, write_text_atomic
+from semgest.motion.features import FeatureStats, feature_dims, motion_to_features
+from semgest.motion.motion import Motion
+from semgest.motion.skeleton import Skeleton
+
+FORMAT = "semgest.fgd_encoder.v1"
+WEIGHTS_FILE = "model.safetensors"
+STATS_FILE = "feature_stats.safetensors"
+LOG_FILE = "train_log.jsonl"
+CACHE_FILE = "features_cache.safetensors"
+
+
+@dataclass(frozen=True)
+class FGDConfig(DictConfig):
+    KIND = "FGD encoder"
+
+    fps: float = 30.0
+    width: int = 128
+    latent_dim: int = 32
+    layers: int = 2  # stride-2 stages: the latent runs at fps / 2**layers
+    kernel: int = 5
+
+    def __post_init__(self) -> None:
+        if self.kernel % 2 == 0 or self.layers < 0 or self.latent_dim < 1:
+            raise SemgestError(f"bad FGD encoder config {self}")
+
+
+@dataclass(frozen=True)
+class FGDTrainConfig(DictConfig):
+    STRICT = False
+
+    window_seconds: float = 2.0
+    batch_size: int = 32
+    max_steps: int = 4000
+    learning_rate: float = 1e-3
+    min_lr_ratio: float = 0.1
+    warmup_steps: int = 50
+    weight_decay: float = 0.0
+    grad_clip: float = 1.0
+    w_velocity: float = 1.0
+    dev_clips: int = 20
+    max_clips: int | None = None  # per part of the data spec (tests)
+    log_every: int = 20
+    checkpoint_every: int = 500
+    seed: int = 0
+    threads: int = 1
+
+
+@dataclass(frozen=True)
+class FGDPreset:
+    model: FGDConfig
+    train: FGDTrainConfig = field(default_factory=FGDTrainConfig)
+
+
+PRESETS: dict[str, FGDPreset] = {
+    "tiny": FGDPreset(
+        FGDConfig(width=32, latent_dim=8, layers=1, kernel=3),
+        FGDTrainConfig(window_seconds=1.0, batch_size=8, max_steps=30, warmup_steps=2,
+                       dev_clips=2, log_every=5, checkpoint_every=15),
+    ),
+    "demo": FGDPreset(FGDConfig(), FGDTrainConfig()),
+}
+
+
+def get_preset(name: str, **train: Any) -> FGDPreset:
+    if name not in PRESETS:
+        raise SemgestError(f"unknown FGD preset {name!r}; presets: {', '.join(PRESETS)}")
+    preset = PRESETS[name]
+    overrides = {k: v for k, v in train.items() if v is not None}
+    return FGDPreset(preset.model, replace(preset.train, **overrides))
+
+
+# -- the network ---------------------------------------------------------------------------
+class MotionAutoencoder(nn.Module):
+    """``[B, T, F]`` features -> latents ``[B, T / 2**layers, C]`` -> features."""
+
+    def __init__(self, config: FGDConfig, input_dim: int):
+        super().__init__()
+        w, k, p = config.width, config.kernel, config.kernel // 2
+        self.config = config
+        enc: list[nn.Module] = [nn.Conv1d(input_dim, w, k, padding=p), nn.LeakyReLU(0.2)]
+        for _ in range(config.layers):
+            enc += [nn.Conv1d(w, w, k, stride=2, padding=p), nn.LeakyReLU(0.2)]
+        enc += [nn.Conv1d(w, config.latent_dim, 1)]
+        self.encoder = nn.Sequential(*enc)
+        dec: list[nn.Module] = [nn.Conv1d(config.latent_dim, w, k, padding=p), nn.LeakyReLU(0.2)]
+        for _ in range(config.layers):
+            dec += [nn.Upsample(scale_factor=2, mode="nearest"), nn.Conv1d(w, w, k, padding=p),
+                    nn.LeakyReLU(0.2)]
+        dec += [nn.Conv1d(w, input_dim, k, padding=p)]
+        self.decoder = nn.Sequential(*dec)
+
+    @property
+    def stride(self) -> int:
+        return 2 ** self.config.layers
+
+    def encode(self, x: torch.Tensor) -> torch.Tensor:
+        return self.encoder(x.transpose(1, 2)).transpose(1, 2)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        t = x.shape[1]
+        recon = self.decoder(self.encoder(x.transpose(1, 2))).transpose(1, 2)
+        return recon[:, :t]
+
+
+def pad_to_stride(x: np.ndarray, stride: int) -> np.ndarray:
+    extra = (-len(x)) % stride
+    return np.concatenate([x, np.repeat(x[-1:], extra, axis=0)]) if extra else x
+
+
+# -- the encoder with its normalisation and skeleton ---------------------------------------
+class FGDEncoder:
+    def __init__(self, config: FGDConfig, skeleton: Skeleton, stats: FeatureStats,
+                 model: MotionAutoencoder | None = None, meta: dict[str, Any] | None = None):
+        dims = feature_dims(len(skeleton))
+        if stats.mean.shape != (dims,):
+            raise SemgestError(f"feature statistics have {stats.mean.shape[0]} dimensions, "
+                               f"the skeleton needs {dims}")
+        self.config, self.skeleton, self.stats = config, skeleton, stats
+        self.model = model or MotionAutoencoder(config, dims)
+        self.model.eval()
+        self.meta = meta or {}
+
+    def save_pretrained(self, directory: str | Path, extra: dict[str, Any] | None = None) -> Path:
+        from safetensors.torch import save_file
+
+        from semgest.tokenizer.tokenizer import skeleton_to_json
+
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        tensors = {k: v.detach().cpu().contiguous().clone()
+                   for k, v in self.model.state_dict().items()}
+        with atomic_path(directory / WEIGHTS_FILE) as tmp:
+            save_file(tensors, str(tmp), metadata={"format": FORMAT})
+        self.stats.save(directory / STATS_FILE)
+        meta = {**self.meta, **(extra or {}), "format": FORMAT, "config": self.config.to_dict(),
+                "skeleton": skeleton_to_json(self.skeleton)}
+        write_text_atomic(directory / CONFIG_FILE, json.dumps(meta, indent=1) + "\n")
+        return directory
+
+    @classmethod
+    def from_pretrained(cls, directory: str | Path) -> FGDEncoder:
+        from safetensors.torch import load_file
+
+        from semgest.tokenizer.tokenizer import skeleton_from_json
+
+        directory = Path(directory)
+        meta = read_model_config(directory, FORMAT, "FGD encoder")
+        try:
+            config = FGDConfig.from_dict(meta.pop("config"))
+            skeleton = skeleton_from_json(meta.pop("skeleton"))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise SemgestError(f"bad FGD encoder config ({exc})", directory / CONFIG_FILE) from None
+        meta.pop("format")
+        enc = cls(config, skeleton, FeatureStats.load(directory / STATS_FILE), meta=meta)
+        weights = directory / WEIGHTS_FILE
+        if not weights.is_file():
+            raise SemgestError("model weights not found", weights)
+        try:
+            enc.model.load_state_dict(load_file(str(weights)))
+        except RuntimeError as exc:
+            raise SemgestError(f"weights do not match the config ({exc})", weights) from None
+        except Exception as exc:  # safetensors raises its own types on corrupt files
+            raise SemgestError(f"not a safetensors file ({exc})", weights) from None
+        enc.model.eval()
+        return enc
+
+    def features(self, motion: Motion) -> np.ndarray:
+        """Normalised ``[T, F]`` float32 features at the encoder's frame rate."""
+        if motion.skeleton.names != self.skeleton.names:
+            motion = on_default_skeleton(motion)
+            if motion.skeleton.names != self.skeleton.names:
+                raise SemgestError("the motion's skeleton differs from the FGD encoder's")
+        if motion.num_frames == 0:
+            raise SemgestError("cannot embed a motion without frames")
+        feats = motion_to_features(resampled(motion, self.config.fps))[0]
+        return self.stats.normalize(feats).astype(np.float32)
+
+    @torch.no_grad()
+    def embed_features(self, feats: np.ndarray) -> np.ndarray:
+        """``[C]``: the time average of the latents of normalised features ``[T, F]``."""
+        x = torch.from_numpy(pad_to_stride(feats, self.model.stride))[None]
+        return self.model.encode(x)[0].mean(0).double().numpy()
+
+    def embed(self, motions: Sequence[Motion]) -> np.ndarray:
+        """``[N, C]`` feature vectors, one per motion segment."""
+        if not motions:
+            return np.zeros((0, self.config.latent_dim))
+        return np.stack([self.embed_features(self.features(m)) for m in motions])
+
+
+# -- Frechet distance ---------------------------------------------------------------------
+def frechet_distance(real_feats: np.ndarray, gen_feats: np.ndarray, eps: float = 1e-6) -> float:
+    """``|mu_r - mu_g|^2 + tr(S_r + S_g - 2 (S_r S_g)^(1/2))`` of two feature sets ``[N, C]``.
+
+    Needs at least two vectors per side; when the covariance product is singular (fewer
+    segments than dimensions) ``eps`` is added to both diagonals.
+    """
+    from scipy import linalg
+
+    a, b = np.asarray(real_feats, np.float64), np.asarray(gen_feats, np.float64)
+    if a.ndim != 2 or b.ndim != 2 or a.shape[1] != b.shape[1]:
+        raise SemgestError(f"feature sets must be [N, C] alike, got {a.shape} and {b.shape}")
+    if len(a) < 2 or len(b) < 2:
+        raise SemgestError(f"FGD needs at least two segments per side, got {len(a)} and "
+                           f"{len(b)}")
+    mu1, mu2 = a.mean(0), b.mean(0)
+    s1, s2 = np.atleast_2d(np.cov(a, rowvar=False)), np.atleast_2d(np.cov(b, rowvar=False))
+    with np.errstate(all="ignore"):
+        covmean = linalg.sqrtm(s1 @ s2)
+    if not np.isfinite(covmean).all():
+        offset = np.eye(len(s1)) * eps
+        covmean = linalg.sqrtm((s1 + offset) @ (s2 + offset))
+    covmean = np.real(covmean)
+    value = float(((mu1 - mu2) ** 2).sum() + np.trace(s1) + np.trace(s2) - 2 * np.trace(covmean))
+    return max(value, 0.0)
+
+
+def fgd(encoder: FGDEncoder | str | Path, real_motions: Sequence[Motion],
+        generated_motions: Sequence[Motion]) -> float:
+    """FGD between real and generated (sentence-level) motion segments."""
+    if not isinstance(encoder, FGDEncoder):
+        encoder = FGDEncoder.from_pretrained(encoder)
+    return frechet_distance(encoder.embed(real_motions), encoder.embed(generated_motions))
+
+
+# -- training -----------------------------------------------------------------------------
+def load_training_features(spec: str, fps: float, max_clips: int | None, cache: Path | None
+                           ) -> tuple[dict[str, np.ndarray], Skeleton]:
+    """Raw features ``[T, F]`` per clip at ``fps`` (cached beside the run)."""
+    from safetensors.numpy import load_file, save_file
+
+    from semgest.motion.skeletons import default_skeleton
+
+    key = {"data": spec, "fps": fps, "max_clips": max_clips}
+    if cache is not None and cache.is_file():
+        meta = json.loads(cache.with_suffix(".json").read_text(encoding="utf-8"))
+        if meta == key:
+            return dict(load_file(str(cache))), default_skeleton()
+    clips = {c.name: motion_to_features(resampled(c.motion, fps))[0].astype(np.float32)
+             for c in iter_clips(spec, max_clips)}
+    clips = {n: f for n, f in clips.items() if len(f) >= 2}
+    if len(clips) < 2:
+        raise SemgestError(f"{spec!r} has fewer than two usable clips")
+    if cache is not None:
+        cache.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(cache) as tmp:
+            save_file(clips, str(tmp))
+        write_text_atomic(cache.with_suffix(".json"), json.dumps(key))
+    return clips, default_skeleton()
+
+
+def reconstruction_loss(x: torch.Tensor, recon: torch.Tensor, w_velocity: float) -> torch.Tensor:
+    pose = F.l1_loss(recon, x)
+    vel = F.l1_loss(recon[:, 1:] - recon[:, :-1], x[:, 1:] - x[:, :-1])
+    return pose + w_velocity * vel
+
+
+@torch.no_grad()
+def dev_loss(model: MotionAutoencoder, clips: list[np.ndarray], w_velocity: float) -> float:
+    model.eval()
+    losses = []
+    for feats in clips:
+        x = torch.from_numpy(pad_to_stride(feats, model.stride))[None]
+        losses.append(float(reconstruction_loss(x, model(x), w_velocity)))
+    model.train()
+    return float(np.mean(losses)) if losses else float("nan")
+
+
+def train_fgd_encoder(spec: str, out_dir: str | Path, preset: str = "demo", *,
+                      max_minutes: float | None = None, max_steps: int | None = None,
+                      max_clips: int | None = None, seed: int | None = None,
+                      progress: bool = True) -> Path:
+    """Train the FGD motion autoencoder on ``spec`` (e.g. ``library,seg:../shared/data/seg``)
+    into ``out_dir``; returns ``out_dir`` (a loadable :class:`FGDEncoder` folder).
+
+    Random ``window_seconds`` windows of the training clips; held-out clips (by a seeded
+    split) give the dev loss in ``train_log.jsonl``. Checkpoints (the model folder itself)
+    every ``checkpoint_every`` steps; ``max_minutes`` stops early with a final save.
+    """
+    from tqdm import tqdm
+
+    from semgest.tokenizer.train import (
+        WindowSampler,
+        append_jsonl,
+        learning_rate,
+        split_clips,
+        time_fraction,
+    )
+
+    out_dir = Path(out_dir)
+    run = get_preset(preset, max_steps=max_steps, max_clips=max_clips, seed=seed)
+    cfg, tcfg = run.model, run.train
+    torch.set_num_threads(tcfg.threads)
+    torch.manual_seed(tcfg.seed)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    clips, skeleton = load_training_features(spec, cfg.fps, tcfg.max_clips, out_dir / CACHE_FILE)
+    split = split_clips(list(clips), tcfg.dev_clips, tcfg.seed)
+    stats = FeatureStats.fit([clips[n] for n in split["train"]])
+    encoder = FGDEncoder(cfg, skeleton, stats)
+    model = encoder.model
+    norm = {n: stats.normalize(f).astype(np.float32) for n, f in clips.items()}
+    sampler = WindowSampler([norm[n] for n in split["train"]],
+                            round(tcfg.window_seconds * cfg.fps), tcfg.seed)
+    dev = [norm[n] for n in split["dev"]]
+    opt = torch.optim.AdamW(model.parameters(), lr=tcfg.learning_rate,
+                            weight_decay=tcfg.weight_decay)
+    log_path = out_dir / LOG_FILE
+    log_path.unlink(missing_ok=True)
+    extra = {"data": spec, "preset": preset, "train": tcfg.to_dict(),
+             "split": {"train": len(split["train"]), "dev": split["dev"]}}
+    start = time.monotonic()
+    deadline = start + 60 * max_minutes if max_minutes else math.inf
+    model.train()
+    bar = tqdm(total=tcfg.max_steps, desc="fgd-encoder", unit="step", disable=not progress,
+               mininterval=2.0)
+    step = 0
+    while step < tcfg.max_steps:
+        used = time_fraction(start, deadline)
+        if used >= 1.0:
+            break
+        lr = learning_rate(step, tcfg, used)
+        for group in opt.param_groups:
+            group["lr"] = lr
+        x = torch.from_numpy(pad_to_stride_batch(sampler.batch(tcfg.batch_size, step),
+                                                 model.stride))
+        loss = reconstruction_loss(x, model(x), tcfg.w_velocity)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), tcfg.grad_clip)
+        opt.step()
+        step += 1
+        bar.update(1)
+        if step % tcfg.log_every == 0 or step == tcfg.max_steps:
+            record = {"step": step, "seconds": round(time.monotonic() - start, 2), "lr": lr,
+                      "loss": round(float(loss.detach()), 6)}
+            if step % (tcfg.log_every * 5) == 0 or step == tcfg.max_steps:
+                record["dev_loss"] = round(dev_loss(model, dev, tcfg.w_velocity), 6)
+            append_jsonl(log_path, record)
+            bar.set_postfix(loss=f"{record['loss']:.4f}")
+        if step % tcfg.checkpoint_every == 0:
+            model.eval()
+            encoder.save_pretrained(out_dir, {**extra, "step": step})
+            model.train()
+    bar.close()
+    model.eval()
+    final_dev = dev_loss(model, dev, tcfg.w_velocity)
+    model.eval()
+    append_jsonl(log_path, {"step": step, "seconds": round(time.monotonic() - start, 2),
+                            "final_dev_loss": round(final_dev, 6)})
+    encoder.save_pretrained(out_dir, {**extra, "step": step, "dev_loss": final_dev})
+    return out_dir
+
+
+def pad_to_stride_batch(x: np.ndarray, stride: int) -> np.ndarray:
+    extra = (-x.shape[1]) % stride
+    return np.concatenate([x, np.repeat(x[:, -1:], extra, axis=1)], axis=1) if extra else x

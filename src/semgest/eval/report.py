@@ -1,0 +1,132 @@
+"""The Markdown report of ``semgest eval synth`` with matplotlib PNG plots.
+
+``report.md`` holds the Table 2 analogue (mean +- std over runs), the settings, and two
+plots: ``metrics.png`` (one panel per metric, a bar per system with its std) and
+``beats.png`` (upper-body speed of the first test item for each system, with its motion
+beats and the audio beats, i.e. what BeatAlign measures).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from semgest.errors import SemgestError
+from semgest.io_utils import write_text_atomic
+
+PLOT_LABELS = {"ground_truth": "GT", "ours": "Ours", "ours_no_semantic": "Ours\nw/o sem.",
+               "ours_naive_indexer": "Ours\nnaive ids"}
+COLUMNS = (("fgd", "FGD ↓"), ("sc", "SC ↑"), ("beat_align", "BeatAlign ↑"),
+           ("l1_diversity", "L1 div ↑"))
+
+
+def _pyplot():
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise SemgestError("the evaluation plots need matplotlib: pip install matplotlib") from None
+    return plt
+
+
+def fmt(cell: dict[str, Any] | None, runs: int) -> str:
+    if cell is None:
+        return "-"
+    if runs <= 1 or len(cell.get("values", [])) <= 1:
+        return f"{cell['mean']:.3f}"
+    return f"{cell['mean']:.3f} ± {cell['std']:.3f}"
+
+
+def markdown_table(result: dict[str, Any]) -> str:
+    from semgest.eval.synth_eval import SYSTEM_LABELS
+
+    lines = ["| System | " + " | ".join(c[1] for c in COLUMNS) + " |",
+             "|---|" + "---:|" * len(COLUMNS)]
+    for system, row in result["table"].items():
+        label = SYSTEM_LABELS.get(system, system)
+        cells = [fmt(row.get(key), result["runs"]) for key, _ in COLUMNS]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def plot_metrics(result: dict[str, Any], path: Path) -> Path:
+    plt = _pyplot()
+    systems = list(result["table"])
+    fig, axes = plt.subplots(1, len(COLUMNS), figsize=(4 * len(COLUMNS), 3.6))
+    for ax, (key, title) in zip(axes, COLUMNS, strict=True):
+        means = [(result["table"][s].get(key) or {}).get("mean", np.nan) for s in systems]
+        stds = [(result["table"][s].get(key) or {}).get("std", 0.0) for s in systems]
+        ax.bar(range(len(systems)), means, yerr=stds, capsize=4,
+               color=[f"C{k}" for k in range(len(systems))])
+        ax.set_xticks(range(len(systems)))
+        ax.set_xticklabels([PLOT_LABELS.get(s, s) for s in systems], fontsize=8)
+        ax.set_title(title)
+        ax.grid(axis="y", alpha=0.3)
+    fig.suptitle(f"{result.get('data')}: {result['items']} items, {result['runs']} runs")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_beats(item, motions: dict[str, Any], path: Path, seconds: float = 12.0) -> Path:
+    from semgest.eval.metrics import joint_speed, motion_beats
+    from semgest.eval.synth_eval import SYSTEM_LABELS
+
+    plt = _pyplot()
+    beats = item.audio_beat_times()
+    fig, axes = plt.subplots(len(motions), 1, figsize=(10, 1.8 * len(motions) + 0.6),
+                             sharex=True, squeeze=False)
+    for ax, (system, motion) in zip(axes[:, 0], motions.items(), strict=True):
+        speed = joint_speed(motion)
+        t = np.arange(len(speed)) / motion.fps
+        keep = t <= seconds
+        ax.plot(t[keep], speed[keep], lw=1, color="C0")
+        for b in beats[beats <= seconds]:
+            ax.axvline(b, color="C3", lw=0.8, alpha=0.6)
+        mb = motion_beats(motion)
+        mb = mb[mb <= seconds]
+        ax.plot(mb, np.interp(mb, t, speed), "v", color="k", ms=4)
+        ax.set_ylabel(SYSTEM_LABELS.get(system, system).replace(" (", "\n("), fontsize=7)
+    axes[-1, 0].set_xlabel("seconds (red: audio beats, triangles: motion beats)")
+    fig.suptitle(f"upper-body speed, {item.name}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def write_report(result: dict[str, Any], out_dir: str | Path, *, example_item=None,
+                 example_motions: dict[str, Any] | None = None) -> Path:
+    """Write ``report.md`` (+ PNGs) into ``out_dir``; returns the report's path."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    plot_metrics(result, out / "metrics.png")
+    images = ["![metrics](metrics.png)"]
+    if example_item is not None and example_motions:
+        plot_beats(example_item, example_motions, out / "beats.png")
+        images.append("![beats](beats.png)")
+    fgd_note = (f"FGD's real side: {result['fgd_real_side']}." if result.get("fgd_real_side")
+                else "FGD: no real motion to compare against (no ground truth, no reference).")
+    text = "\n".join([
+        "# Synthesis evaluation (Table 2 analogue)", "",
+        f"Data `{result.get('data')}`: {result['items']} items, {result['segments']} "
+        f"sentence segments; {result['runs']} runs (seeds {result['seed']}.."
+        f"{result['seed'] + result['runs'] - 1}), mean ± std over runs.", "",
+        markdown_table(result), "",
+        f"- {fgd_note} FGD encoder: `{result.get('fgd_encoder')}`; SC encoder: "
+        f"`{result.get('sc_encoder')}` (`-` where none was given).",
+        f"- BeatAlign: BEAT's definition, sigma = {result['beat_align_sigma_s']} s, motion "
+        "beats = minima of mean upper-body joint speed; audio beats from "
+        "`semgest.audio.beats`.",
+        "- L1 div: mean pairwise L1 of root-relative joint positions between sentence "
+        "segments (cm).", "",
+        *images, "",
+    ])
+    path = out / "report.md"
+    write_text_atomic(path, text)
+    return path

@@ -3,6 +3,9 @@
 1. For each BEAT2 clip, the words of its TextGrid (ground truth) are aligned to its wav
    as plain text; the error is |predicted start - true start| per word. The baseline
    spreads the words evenly from the first true word start to the last true word end.
+   Old and new code side by side on the same synthetic reference (synthesised once per
+   clip): ``old`` warps with ``librosa.sequence.dtw``, ``new`` with the GIL-free kernel
+   (path and null model on two threads); both must give the same errors.
 2. A TTS sample: its words.json (exact, from the synthesiser) against re-aligning its own
    wav, once at the voice's normal speed and once slowed by 25 %; the sample is left in
    ``--out`` for listening.
@@ -19,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from semgest.audio import align as align_mod
 from semgest.audio.align import align
 from semgest.audio.transcript import Words, read_transcript
 from semgest.audio.tts import pick_engine, synthesize, words_json_path
@@ -48,27 +52,47 @@ def beat2_report(data: Path, engine: str) -> None:
     if not grids:
         print(f"BEAT2: no TextGrids in {data}, skipped")
         return
-    ours, base = [], []
+    ours: dict[str, list] = {"old": [], "new": []}
+    base = []
     for grid in grids:
         wav = grid.with_suffix(".wav")
         truth = read_transcript(grid)
-        t0 = time.perf_counter()
-        with warnings.catch_warnings(record=True):
-            warnings.simplefilter("always")
-            result = align(wav, Words.from_text(truth.text), engine=engine)
-        took = time.perf_counter() - t0
         true_start = np.array([w.start for w in truth])
-        err = 1000 * np.abs(np.array([w.start for w in result.words]) - true_start)
+        t0, c0 = time.perf_counter(), time.process_time()
+        reference = align_mod._synthetic_reference(Words.from_text(truth.text), engine)
+        synth_took = time.perf_counter() - t0, time.process_time() - c0
+        real_reference = align_mod._synthetic_reference
+        align_mod._synthetic_reference = lambda words, engine, ref=reference: ref
+        try:
+            lines = []
+            for name, block_path in (("old", align_mod._block_path_librosa),
+                                     ("new", align_mod._block_path)):
+                saved, align_mod._block_path = align_mod._block_path, block_path
+                t0, c0 = time.perf_counter(), time.process_time()
+                try:
+                    with warnings.catch_warnings(record=True):
+                        warnings.simplefilter("always")
+                        result = align(wav, Words.from_text(truth.text), engine=engine)
+                finally:
+                    align_mod._block_path = saved
+                took = time.perf_counter() - t0, time.process_time() - c0
+                err = 1000 * np.abs(np.array([w.start for w in result.words]) - true_start)
+                ours[name].append(err)
+                lines.append(f"    alignment {name}  {summary(err)}   confidence "
+                             f"{result.confidence:.2f}   rest wall {took[0]:4.1f} s "
+                             f"cpu {took[1]:4.1f} s")
+        finally:
+            align_mod._synthetic_reference = real_reference
         err_base = 1000 * np.abs(uniform_baseline(truth) - true_start)
-        ours.append(err)
         base.append(err_base)
-        print(f"{grid.stem}  {len(truth):3d} words  aligned in {took:4.1f} s  "
-              f"confidence {result.confidence:.2f}")
-        print(f"    alignment  {summary(err)}")
-        print(f"    uniform    {summary(err_base)}")
-    print(f"overall ({sum(len(e) for e in ours)} words)")
-    print(f"    alignment  {summary(np.concatenate(ours))}")
-    print(f"    uniform    {summary(np.concatenate(base))}")
+        print(f"{grid.stem}  {len(truth):3d} words  synthesis wall {synth_took[0]:4.1f} s "
+              f"cpu {synth_took[1]:4.1f} s (shared by old and new)")
+        print("\n".join(lines))
+        print(f"    uniform        {summary(err_base)}")
+    print(f"overall ({sum(len(e) for e in base)} words)")
+    for name in ("old", "new"):
+        print(f"    alignment {name}  {summary(np.concatenate(ours[name]))}")
+    print(f"    uniform        {summary(np.concatenate(base))}")
 
 
 def tts_report(out: Path, engine: str) -> None:

@@ -1,76 +1,153 @@
 """Speed of the audio front end on 60 s of speech (targets: features < 1 s, alignment < 5 s).
 
+Old and new side by side, in one run, so that machine load hits both alike:
+
+* features: ``old`` is the plain librosa computation (mel and constant-Q filter bases
+  rebuilt on every call, ``features._frame_features_reference``), ``new`` the cached
+  bases (``features._frame_features``); the two must give the same values.
+* alignment: ``old`` warps with ``librosa.sequence.dtw`` (``align._block_path_librosa``,
+  which holds the GIL, so the path and its null model run one after the other), ``new``
+  with the GIL-free DTW kernel, path and null model on two threads. Same word times.
+* beats: unchanged, one row.
+
+*First call* is a fresh interpreter doing one call (importing and loading what it needs
+lazily: librosa, scipy.signal, numba's cached code, the piper voice); *steady state* is
+the same call repeated in one process after a warm-up. Each figure is the median of
+``--repeats`` runs (old and new alternating), wall clock and process CPU time (all
+threads). On a machine shared with other work the wall clock is what the scheduler
+grants, so compare old with new in the same run, and CPU with CPU.
+
 The speech is the first 60 s of a real BEAT2 clip with the words of its TextGrid, or,
-without ../shared/data, 60 s synthesised by the TTS. Each step runs once to warm up
-(numba compilation, loading the voice), then is timed: best and median of ``--repeats``
-runs, wall clock and process CPU time. Alignment time is split into the speech synthesis
-of the transcript and the rest. Last, a 20-minute recording checks that feature memory
-stays bounded (tracemalloc peak of numpy buffers).
+without ../shared/data, 60 s synthesised by the TTS. Last, a 20-minute recording checks
+that feature memory stays bounded (tracemalloc peak of numpy buffers).
 
     python benchmarks/audio_speed.py [--data ../shared/data/beat2] [--repeats 3]
+        [--first-call-repeats 3] [--skip-long]
 """
 
 from __future__ import annotations
 
 import argparse
-import statistics
+import contextlib
+import json
+import subprocess
+import sys
 import tempfile
 import time
 import tracemalloc
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
 import soundfile as sf
 
-from semgest.audio import align as align_mod
-from semgest.audio.align import align
-from semgest.audio.beats import audio_beats
-from semgest.audio.features import audio_features
-from semgest.audio.transcript import Words, read_transcript
-from semgest.audio.tts import synthesize
-
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "beat2"
 SECONDS = 60.0
+TASKS = ("features", "beats", "align")
 
 
-def sixty_seconds_of_speech(data: Path, tmp: Path) -> tuple[Path, Words]:
+@contextlib.contextmanager
+def variant(name: str) -> Iterator[None]:
+    """Run the ``old`` or ``new`` code path inside the block."""
+    from semgest.audio import align as align_mod
+    from semgest.audio import features as feat_mod
+
+    saved = feat_mod._frame_features, align_mod._block_path
+    if name == "old":
+        feat_mod._frame_features = feat_mod._frame_features_reference
+        align_mod._block_path = align_mod._block_path_librosa
+    try:
+        yield
+    finally:
+        feat_mod._frame_features, align_mod._block_path = saved
+
+
+def task_fn(task: str, wav: Path, text: str) -> Callable[[], object]:
+    if task == "features":
+        from semgest.audio.features import audio_features
+        return lambda: audio_features(wav)
+    if task == "beats":
+        from semgest.audio.beats import audio_beats
+        return lambda: audio_beats(wav)
+    from semgest.audio.align import align
+    return lambda: align(wav, text)
+
+
+def measure(fn: Callable[[], object]) -> tuple[float, float]:
+    w0, c0 = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - w0, time.process_time() - c0
+
+
+def child(task: str, name: str, wav: Path, text_file: Path) -> None:
+    """One first call in this fresh interpreter; prints its (wall, cpu) as JSON."""
+    warnings.simplefilter("ignore")
+    w0, c0 = time.perf_counter(), time.process_time()
+    fn = task_fn(task, wav, text_file.read_text(encoding="utf-8"))
+    with variant(name):
+        imports = (time.perf_counter() - w0, time.process_time() - c0)
+        call = measure(fn)
+    print(json.dumps({"imports": imports, "call": call}))
+
+
+def first_calls(task: str, names: list[str], wav: Path, text_file: Path, repeats: int
+                ) -> dict[str, tuple[float, float]]:
+    runs: dict[str, list] = {n: [] for n in names}
+    for _ in range(repeats):
+        for name in names:
+            out = subprocess.run([sys.executable, __file__, "--child", task, name, str(wav),
+                                  str(text_file)], capture_output=True, text=True, check=True)
+            runs[name].append(json.loads(out.stdout.strip().splitlines()[-1])["call"])
+    return {n: tuple(np.median(np.array(r), axis=0)) for n, r in runs.items()}
+
+
+def steady(task: str, names: list[str], wav: Path, text: str, repeats: int
+           ) -> dict[str, tuple[float, float]]:
+    fn = task_fn(task, wav, text)
+    for name in names:
+        with variant(name):
+            fn()  # warm-up
+    runs: dict[str, list] = {n: [] for n in names}
+    for _ in range(repeats):
+        for name in names:
+            with variant(name):
+                runs[name].append(measure(fn))
+    return {n: tuple(np.median(np.array(r), axis=0)) for n, r in runs.items()}
+
+
+def report(task: str, label: str, first: dict, warm: dict, target: float | None) -> None:
+    for name in first:
+        (fw, fc), (sw, sc) = first[name], warm[name]
+        verdict = ""
+        if target is not None:
+            verdict = f"  target < {target:g} s wall: {'ok' if sw < target else 'MISSED'}"
+        print(f"{label:24s} {name:3s}  first call wall {fw:6.2f} cpu {fc:6.2f}   "
+              f"steady wall {sw:6.2f} cpu {sc:6.2f}{verdict}")
+    if {"old", "new"} <= first.keys():
+        print(f"{'':24s} new/old steady cpu {warm['new'][1] / warm['old'][1]:.2f}, "
+              f"wall {warm['new'][0] / warm['old'][0]:.2f}")
+
+
+def sixty_seconds_of_speech(data: Path, tmp: Path) -> tuple[Path, str]:
+    from semgest.audio.transcript import Words, read_transcript
+    from semgest.audio.tts import synthesize
+
     grid = data / "2_scott_0_2_2.TextGrid"
     wav = tmp / "speech60.wav"
     if grid.exists():
         y, sr = sf.read(grid.with_suffix(".wav"))
         sf.write(wav, y[: int(SECONDS * sr)], sr)
-        words = Words([w for w in read_transcript(grid) if w.end <= SECONDS])
-        return wav, Words.from_text(words.text)
+        return wav, Words([w for w in read_transcript(grid) if w.end <= SECONDS]).text
     text = " ".join(["Every morning I walk to the station, buy a coffee, and read the news."] * 14)
     words = synthesize(text, wav, length_scale=1.2)
-    kept = Words([w for w in words if w.end <= SECONDS])
-    return wav, Words.from_text(kept.text)
+    return wav, Words([w for w in words if w.end <= SECONDS]).text
 
 
-def timed(fn: Callable[[], object], repeats: int) -> tuple[float, float, float]:
-    """(best wall, median wall, median cpu) seconds over ``repeats`` runs after a warm-up."""
-    fn()
-    walls, cpus = [], []
-    for _ in range(repeats):
-        w0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        walls.append(time.perf_counter() - w0)
-        cpus.append(time.process_time() - c0)
-    return min(walls), statistics.median(walls), statistics.median(cpus)
-
-
-def line(name: str, result: tuple[float, float, float], target: float | None = None) -> str:
-    best, med, cpu = result
-    verdict = ""
-    if target is not None:
-        verdict = f"  (target < {target:g} s: {'ok' if best < target else 'MISSED'})"
-    return f"{name:34s} best {best:5.2f} s  median {med:5.2f} s  cpu {cpu:5.2f} s{verdict}"
-
-
-def synthesis_share(wav: Path, words: Words) -> tuple[float, float]:
+def synthesis_share(wav: Path, text: str) -> tuple[float, float]:
     """(wall, cpu) seconds of one alignment spent synthesising the reference speech."""
+    from semgest.audio import align as align_mod
+
     spent = []
     real = align_mod._synthetic_reference
 
@@ -82,13 +159,28 @@ def synthesis_share(wav: Path, words: Words) -> tuple[float, float]:
 
     align_mod._synthetic_reference = timed_reference
     try:
-        align(wav, words)
+        align_mod.align(wav, text)
     finally:
         align_mod._synthetic_reference = real
     return spent[0]
 
 
+def same_results(wav: Path, text: str) -> str:
+    from semgest.audio.align import align
+    from semgest.audio.features import audio_features
+
+    with variant("old"):
+        f_old, a_old = audio_features(wav), align(wav, text)
+    with variant("new"):
+        f_new, a_new = audio_features(wav), align(wav, text)
+    return (f"features max |new - old| = {np.abs(f_new - f_old).max():.3g}; alignment word "
+            f"times {'identical' if a_new.words == a_old.words else 'DIFFER'}, confidence "
+            f"{a_old.confidence:.4f} -> {a_new.confidence:.4f}")
+
+
 def long_file_memory(tmp: Path, minutes: float = 20.0) -> tuple[float, float, int]:
+    from semgest.audio.features import audio_features
+
     sr = 16000
     wav = tmp / "long.wav"
     rng = np.random.default_rng(0)
@@ -106,23 +198,39 @@ def long_file_memory(tmp: Path, minutes: float = 20.0) -> tuple[float, float, in
 
 
 def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "--child":
+        child(sys.argv[2], sys.argv[3], Path(sys.argv[4]), Path(sys.argv[5]))
+        return
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=DEFAULT_DATA)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--first-call-repeats", type=int, default=3)
+    parser.add_argument("--tasks", default=",".join(TASKS), help="features,beats,align")
     parser.add_argument("--skip-long", action="store_true", help="skip the 20-minute file")
     args = parser.parse_args()
     warnings.simplefilter("ignore")
+    tasks = args.tasks.split(",")
     with tempfile.TemporaryDirectory() as tmp_dir:
         tmp = Path(tmp_dir)
-        wav, words = sixty_seconds_of_speech(args.data, tmp)
-        print(f"speech: {sf.info(wav).duration:.1f} s, {len(words)} words ({wav.name})")
-        print(line("audio_features (7.5 Hz, 48 cols)", timed(lambda: audio_features(wav),
-                                                             args.repeats), 1.0))
-        print(line("audio_beats", timed(lambda: audio_beats(wav), args.repeats)))
-        print(line("align (synthesis + DTW)", timed(lambda: align(wav, words),
-                                                    args.repeats), 5.0))
-        wall, cpu = synthesis_share(wav, words)
-        print(f"{'  of which synthesising the text':34s} wall {wall:5.2f} s  cpu {cpu:5.2f} s")
+        wav, text = sixty_seconds_of_speech(args.data, tmp)
+        text_file = tmp / "transcript.txt"
+        text_file.write_text(text, encoding="utf-8")
+        print(f"speech: {sf.info(wav).duration:.1f} s, {len(text.split())} words ({wav.name}); "
+              f"medians of {args.first_call_repeats} fresh processes / {args.repeats} warm runs")
+        labels = {"features": ("audio_features 7.5 Hz", 1.0), "beats": ("audio_beats", None),
+                  "align": ("align (synthesis + DTW)", 5.0)}
+        for task in tasks:
+            names = ["new"] if task == "beats" else ["old", "new"]
+            first = first_calls(task, names, wav, text_file, args.first_call_repeats)
+            warm = steady(task, names, wav, text, args.repeats)
+            report(task, labels[task][0] + (" (unchanged)" if task == "beats" else ""),
+                   first, warm, labels[task][1])
+        if "align" in tasks:
+            wall, cpu = synthesis_share(wav, text)
+            print(f"{'  of which synthesis':24s} new  wall {wall:6.2f} cpu {cpu:6.2f} "
+                  "(the same code in old and new)")
+        if {"features", "align"} <= set(tasks):
+            print(same_results(wav, text))
         if not args.skip_long:
             took, peak_mb, rows = long_file_memory(tmp)
             print(f"audio_features, 20-minute file: {took:.1f} s, {rows} rows, "

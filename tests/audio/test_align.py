@@ -44,6 +44,33 @@ def test_warp_memory_is_bounded_by_block(monkeypatch):
     assert max(c for _, c in shapes) <= 250 * 1.1 * 1.5 + slack + 1
 
 
+@pytest.mark.parametrize(("rows", "cols", "ties"), [(1, 1, False), (1, 7, False), (6, 1, False),
+                                                (30, 45, True), (120, 200, False)])
+def test_dtw_kernel_equals_librosa(rows, cols, ties):
+    """The GIL-free DTW must give librosa's path and cost exactly, ties included."""
+    rng = np.random.default_rng(rows * 1000 + cols)
+    a = rng.normal(size=(rows, 5)).astype(np.float32)
+    b = rng.normal(size=(cols, 5)).astype(np.float32)
+    cost = align_mod._pair_cost(a, b)
+    if ties:
+        cost = np.round(cost)
+    path, mean_cost = align_mod._block_path(cost)
+    ref_path, ref_cost = align_mod._block_path_librosa(cost)
+    np.testing.assert_array_equal(path, ref_path)
+    assert mean_cost == ref_cost
+
+
+def test_warp_with_either_dtw_is_the_same(monkeypatch):
+    rng = np.random.default_rng(2)
+    synth = np.cumsum(rng.normal(size=(500, 6)), axis=0).astype(np.float32)
+    real = _stretch(synth, 0.8)[0]
+    new = warp(synth, real, block=120, lookahead=40)
+    monkeypatch.setattr(align_mod, "_block_path", align_mod._block_path_librosa)
+    old = warp(synth, real, block=120, lookahead=40)
+    np.testing.assert_array_equal(new[0], old[0])
+    assert new[1] == old[1]
+
+
 def _excerpt(beat2_dir, tmp_path, clip="2_scott_0_2_2", seconds=20.0):
     """The first ``seconds`` of a BEAT2 clip and the words wholly inside it."""
     y, sr = sf.read(beat2_dir / f"{clip}.wav")

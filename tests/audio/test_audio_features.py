@@ -152,3 +152,32 @@ def test_very_short_and_non_finite_audio(tmp_path):
     with pytest.raises(SemgestError, match="NaN") as err:
         audio_features(tmp_path / "nan.wav")
     assert "nan.wav" in str(err.value)
+
+
+def test_cached_frame_features_equal_the_plain_librosa_computation():
+    """The cached mel and constant-Q bases must not change a single value: generators
+    trained on the plain computation's features keep working."""
+    from semgest.audio.features import _frame_features_reference
+
+    rng = np.random.default_rng(3)
+    y = (_tone(16000, 3.0, 220.0) + 0.05 * rng.normal(size=48000)).astype(np.float32)
+    y[20000:26000] *= 4.0  # an onset for the flux and the tempogram
+    fast, plain = _frame_features(y), _frame_features_reference(y)
+    assert fast.shape == plain.shape
+    np.testing.assert_allclose(fast, plain, rtol=0, atol=1e-5)
+
+
+@pytest.mark.filterwarnings("ignore:n_fft=.* is too large")  # a short clip's low octaves
+def test_chroma_matches_librosa_and_its_plan_is_built_once():
+    import librosa
+
+    from semgest.audio.features import HOP, _chroma_cqt, _cqt_plan
+
+    y = _tone(16000, 1.5, 330.0)
+    expect = librosa.feature.chroma_cqt(y=y, sr=16000, hop_length=HOP, tuning=0.0)
+    got = _chroma_cqt(y, 16000)
+    assert got.shape == expect.shape
+    np.testing.assert_allclose(got, expect, rtol=0, atol=1e-6)
+    assert _cqt_plan(16000) is _cqt_plan(16000)
+    with pytest.raises(SemgestError, match="constant-Q"):
+        _cqt_plan(4000)  # the top octave would pass Nyquist

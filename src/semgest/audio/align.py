@@ -9,11 +9,14 @@
    sequences before matching: the synthetic voice pauses where the text has punctuation,
    the speaker wherever they like, and silence matches silence too cheaply to anchor
    anything. Word starts and ends therefore land on speech, never inside a pause.
-4. Dynamic time warping (:func:`librosa.sequence.dtw`) aligns the two in blocks of
-   :data:`BLOCK_S` of synthetic speech against a window of the real one, each block
-   starting where the previous one's path left off and free to end anywhere, so memory
-   stays bounded however long the recording is (~70 MB at ordinary speaking rates, at
-   most ~250 MB when the speaker is four times slower than the voice).
+4. Dynamic time warping (a numba kernel equal, value for value, to
+   :func:`librosa.sequence.dtw` with our steps, but ~4x faster and free of the GIL)
+   aligns the two in blocks of :data:`BLOCK_S` of synthetic speech against a window of
+   the real one, each block starting where the previous one's path left off and free to
+   end anywhere, so memory stays bounded however long the recording is: 17 bytes per
+   cell of a block's window (librosa's DTW took 28), for the path and its null model
+   (below), which are warped on two threads at once; ~130 MB at ordinary speaking rates,
+   at most ~420 MB when the speaker is four times slower than the voice.
 5. Each synthetic word boundary is carried across the warping path.
 
 The returned :class:`Alignment` has a ``confidence`` in [0, 1]: how much cheaper the
@@ -27,10 +30,12 @@ from __future__ import annotations
 
 import math
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import librosa
+import numba
 import numpy as np
 
 from semgest.audio.io import ANALYSIS_SR, SILENCE_PEAK, frame_features_chunked
@@ -156,8 +161,70 @@ _STEPS = np.array([[1, 1], [0, 1], [1, 0]])
 _WEIGHTS = np.array([2.0, 1.5, 1.5])
 
 
+@numba.jit(nopython=True, nogil=True, cache=True)
+def _accumulate(cost: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Accumulated cost ``acc`` and the step taken into each cell (0 diagonal, 1 along the
+    real axis, 2 along the synthetic one) for the steps of :data:`_STEPS` and their
+    weights, from (0, 0). Equal, value for value, to ``librosa.sequence.dtw`` with these
+    steps (the first step wins a tie), but specialised to them, and without the GIL, so
+    the path and its null model can be computed at once."""
+    n, m = cost.shape
+    acc = np.empty((n, m), np.float64)
+    step = np.zeros((n, m), np.int8)
+    w_diag, w_right, w_down = weights[0], weights[1], weights[2]
+    acc[0, 0] = cost[0, 0]
+    for j in range(1, m):
+        acc[0, j] = acc[0, j - 1] + w_right * cost[0, j]
+        step[0, j] = 1
+    for i in range(1, n):
+        acc[i, 0] = acc[i - 1, 0] + w_down * cost[i, 0]
+        step[i, 0] = 2
+        for j in range(1, m):
+            c = cost[i, j]
+            best = acc[i - 1, j - 1] + w_diag * c
+            k = 0
+            right = acc[i, j - 1] + w_right * c
+            if right < best:
+                best, k = right, 1
+            down = acc[i - 1, j] + w_down * c
+            if down < best:
+                best, k = down, 2
+            acc[i, j] = best
+            step[i, j] = k
+    return acc, step
+
+
+@numba.jit(nopython=True, nogil=True, cache=True)
+def _backtrack(step: np.ndarray, end: int) -> np.ndarray:
+    """The path ``[(row, col), ...]`` from the last row's column ``end`` back until it
+    reaches row 0 (subsequence style: wherever in row 0 that is)."""
+    n = step.shape[0]
+    path = np.empty((n + step.shape[1], 2), np.int64)
+    i, j, k = n - 1, end, 0
+    path[0, 0], path[0, 1] = i, j
+    while i > 0:
+        s = step[i, j]
+        if s != 1:
+            i -= 1
+        if s != 2:
+            j -= 1
+        if j < 0:
+            break
+        k += 1
+        path[k, 0], path[k, 1] = i, j
+    return path[: k + 1]
+
+
 def _block_path(cost: np.ndarray) -> tuple[np.ndarray, float]:
     """Path from (0, 0) through all synthetic rows, ending at the best real column."""
+    acc, steps = _accumulate(cost, _WEIGHTS)
+    per_step = acc[-1] / (cost.shape[0] + np.arange(1, cost.shape[1] + 1))
+    end = int(np.argmin(per_step))
+    return _backtrack(steps, end)[::-1], float(per_step[end] / 2)
+
+
+def _block_path_librosa(cost: np.ndarray) -> tuple[np.ndarray, float]:
+    """:func:`_block_path` with ``librosa.sequence.dtw``: the reference it must equal."""
     acc, steps = librosa.sequence.dtw(C=cost, step_sizes_sigma=_STEPS, weights_mul=_WEIGHTS,
                                       backtrack=False, return_steps=True)
     per_step = acc[-1] / (cost.shape[0] + np.arange(1, cost.shape[1] + 1))
@@ -297,10 +364,13 @@ def align(audio_path: str | Path, transcript: str | Path | Words, engine: str = 
     synth_frames, synth_words = _synthetic_reference(words, engine)
     synth = _side(synth_frames)
     notes = _check_lengths(len(words), synth.speech_s, real.speech_s, audio_path)
-    first_real, path_cost = warp(synth.feats, real.feats, round(BLOCK_S * FPS),
-                                 round(LOOKAHEAD_S * FPS))
-    _, null_cost = warp(_shuffled(synth.feats, round(NULL_SEGMENT_S * FPS)), real.feats,
-                        round(BLOCK_S * FPS), round(LOOKAHEAD_S * FPS))
+    block, lookahead = round(BLOCK_S * FPS), round(LOOKAHEAD_S * FPS)
+    shuffled = _shuffled(synth.feats, round(NULL_SEGMENT_S * FPS))
+    # the path and its null model at once: the DTW kernel runs without the GIL
+    with ThreadPoolExecutor(1) as pool:
+        null = pool.submit(warp, shuffled, real.feats, block, lookahead)
+        first_real, path_cost = warp(synth.feats, real.feats, block, lookahead)
+        _, null_cost = null.result()
     confidence = _confidence(path_cost, null_cost)
     if confidence < LOW_CONFIDENCE:
         notes.append(f"low alignment confidence {confidence:.2f}: the transcript may not "

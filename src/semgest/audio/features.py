@@ -26,6 +26,7 @@ never recomputed, at inference.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import math
@@ -36,6 +37,7 @@ from pathlib import Path
 
 import librosa
 import numpy as np
+import scipy.fft
 
 from semgest.audio.io import ANALYSIS_SR, frame_features_chunked, warn_if_silent
 from semgest.errors import SemgestError
@@ -69,9 +71,113 @@ def _tempo_band_edges(fps: float) -> np.ndarray:
     return np.clip(lags, 1, TEMPO_WIN - 1)
 
 
+CHROMA_BINS_PER_OCTAVE = 36  # librosa's chroma_cqt defaults: 7 octaves of 36 bins from C1
+CHROMA_OCTAVES = 7
+
+
+@functools.lru_cache(maxsize=4)
+def _mel_basis(sr: int) -> np.ndarray:
+    return librosa.filters.mel(sr=sr, n_fft=N_FFT, n_mels=N_MELS, fmax=sr / 2)
+
+
+@dataclass(frozen=True)
+class _CqtPlan:
+    """What ``librosa.feature.chroma_cqt(y, sr, hop_length=HOP, tuning=0)`` rebuilds on
+    every call, built once: per octave (top first) its sparse FFT filter basis and FFT
+    size, the length normalisation of all bins, and the bins-to-chroma map."""
+
+    bases: tuple  # scipy.sparse matrices [bins_per_octave, n_fft // 2 + 1], top octave first
+    n_ffts: tuple[int, ...]
+    sqrt_lengths: np.ndarray  # [n_bins, 1]
+    to_chroma: np.ndarray  # [12, n_bins]
+
+
+@functools.lru_cache(maxsize=4)
+def _cqt_plan(sr: int) -> _CqtPlan:
+    """The constant-Q transform as librosa's ``vqt`` computes it for our parameters (Hann
+    wavelets, filter scale 1, L1 norm, sparsity 0.01, tuning 0, no early downsampling at
+    16 kHz): octave ``i`` is analysed at ``sr / 2**i``, its basis scaled by
+    ``sqrt(2**i)``."""
+    bpo, n_oct = CHROMA_BINS_PER_OCTAVE, CHROMA_OCTAVES
+    n_bins = bpo * n_oct
+    freqs = librosa.interval_frequencies(n_bins=n_bins, fmin=librosa.note_to_hz("C1"),
+                                         intervals="equal", bins_per_octave=bpo, sort=True)
+    # relative bandwidth of each bin from its neighbours' log-frequency spacing
+    log_f = np.log2(freqs)
+    per_octave = np.empty_like(freqs)
+    per_octave[0] = 1.0 / (log_f[1] - log_f[0])
+    per_octave[-1] = 1.0 / (log_f[-1] - log_f[-2])
+    per_octave[1:-1] = 2.0 / (log_f[2:] - log_f[:-2])
+    alpha = (2.0 ** (2.0 / per_octave) - 1.0) / (2.0 ** (2.0 / per_octave) + 1.0)
+    lengths, cutoff = librosa.filters.wavelet_lengths(freqs=freqs, sr=sr, window="hann",
+                                                      filter_scale=1, gamma=0, alpha=alpha)
+    nyquist = sr / 2
+    if not cutoff <= nyquist or np.ceil(np.log2(nyquist / cutoff)) > 2:
+        # above Nyquist, or far enough below it that librosa would downsample first
+        raise SemgestError(f"constant-Q chroma plan does not support {sr} Hz analysis")
+    bases, n_ffts = [], []
+    for i in range(n_oct):
+        sl = slice(n_bins - bpo * (i + 1), n_bins - bpo * i)
+        oct_sr = sr / 2.0**i
+        basis, oct_lengths = librosa.filters.wavelet(
+            freqs=freqs[sl], sr=oct_sr, window="hann", filter_scale=1, norm=1, pad_fft=True,
+            gamma=0, alpha=alpha[sl])
+        n_fft = basis.shape[1]
+        basis *= oct_lengths[:, None] / float(n_fft)
+        spectrum = scipy.fft.fft(basis, n=n_fft, axis=1)[:, : n_fft // 2 + 1]
+        sparse = librosa.util.sparsify_rows(spectrum, quantile=0.01, dtype=np.complex64)
+        sparse *= np.sqrt(sr / oct_sr)
+        bases.append(sparse)
+        n_ffts.append(n_fft)
+    to_chroma = librosa.filters.cq_to_chroma(n_bins, bins_per_octave=bpo, n_chroma=12)
+    return _CqtPlan(tuple(bases), tuple(n_ffts), np.sqrt(lengths)[:, None], to_chroma)
+
+
+def _chroma_cqt(y: np.ndarray, sr: int) -> np.ndarray:
+    """``[12, frames]`` constant-Q chromagram, equal (to float rounding) to
+    ``librosa.feature.chroma_cqt(y=y, sr=sr, hop_length=HOP, tuning=0.0)`` but without
+    rebuilding the filter bases on every call (they were half its cost)."""
+    plan = _cqt_plan(sr)
+    responses, hop = [], HOP
+    for i, (basis, n_fft) in enumerate(zip(plan.bases, plan.n_ffts, strict=True)):
+        if i:  # the next octave down: half the rate, half the hop
+            y = librosa.resample(y, orig_sr=2, target_sr=1, res_type="soxr_hq", scale=True)
+            hop //= 2
+        spectrum = librosa.stft(y, n_fft=n_fft, hop_length=hop, window="ones",
+                                pad_mode="constant", dtype=np.complex64)
+        responses.append(basis.dot(spectrum))
+    n = min(r.shape[1] for r in responses)
+    cqt = np.concatenate([r[:, :n] for r in reversed(responses)])  # lowest octave first
+    cqt /= plan.sqrt_lengths
+    chroma = np.einsum("cf,...ft->...ct", plan.to_chroma, np.abs(cqt), optimize=True)
+    return librosa.util.normalize(chroma, norm=np.inf, axis=-2)
+
+
 def _frame_features(y: np.ndarray, sr: int = ANALYSIS_SR) -> np.ndarray:
     """``[41 + TEMPO_BANDS, frames]``: mfcc, delta, chroma, onset, tempogram bands
     (onset appears once here; the token pooling makes mean and peak of it)."""
+    power = np.abs(librosa.stft(y, n_fft=N_FFT, hop_length=HOP)) ** 2
+    mel = np.einsum("...ft,mf->...mt", power, _mel_basis(sr), optimize=True)
+    log_mel = librosa.power_to_db(mel, ref=1.0, amin=1e-10, top_db=None)
+    mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=N_MFCC)
+    delta = librosa.feature.delta(mfcc, width=9, mode="nearest")
+    with warnings.catch_warnings():  # the CQT warns about clips shorter than its filters
+        warnings.simplefilter("ignore", UserWarning)
+        chroma = _chroma_cqt(y, sr)  # tuning 0: an estimate would differ between chunks
+    # n_fft tells librosa how far to shift the flux back to the frame centres
+    onset = librosa.onset.onset_strength(S=log_mel, sr=sr, hop_length=HOP, n_fft=N_FFT)[None]
+    tempo = librosa.feature.tempogram(
+        onset_envelope=onset[0], sr=sr, hop_length=HOP, win_length=TEMPO_WIN
+    )
+    edges = _tempo_band_edges(sr / HOP)
+    bands = np.stack([tempo[a:b].mean(axis=0) for a, b in itertools.pairwise(edges)])
+    n = min(m.shape[1] for m in (mfcc, chroma, onset, bands))
+    return np.concatenate([m[:, :n] for m in (mfcc, delta, chroma, onset, bands)])
+
+
+def _frame_features_reference(y: np.ndarray, sr: int = ANALYSIS_SR) -> np.ndarray:
+    """:func:`_frame_features` the plain librosa way (every basis rebuilt per call); kept
+    as the reference that the tests and the speed benchmark compare against."""
     mel = librosa.feature.melspectrogram(
         y=y, sr=sr, n_fft=N_FFT, hop_length=HOP, n_mels=N_MELS, fmax=sr / 2
     )
@@ -80,9 +186,7 @@ def _frame_features(y: np.ndarray, sr: int = ANALYSIS_SR) -> np.ndarray:
     delta = librosa.feature.delta(mfcc, width=9, mode="nearest")
     with warnings.catch_warnings():  # the CQT warns about clips shorter than its filters
         warnings.simplefilter("ignore", UserWarning)
-        # tuning=0: an estimated tuning would differ from chunk to chunk
         chroma = librosa.feature.chroma_cqt(y=y, sr=sr, hop_length=HOP, tuning=0.0)
-    # n_fft tells librosa how far to shift the flux back to the frame centres
     onset = librosa.onset.onset_strength(S=log_mel, sr=sr, hop_length=HOP, n_fft=N_FFT)[None]
     tempo = librosa.feature.tempogram(
         onset_envelope=onset[0], sr=sr, hop_length=HOP, win_length=TEMPO_WIN

@@ -44,6 +44,7 @@ from semgest.align import (
 from semgest.audio.transcript import Words, split_sentences
 from semgest.errors import SemgestError
 from semgest.io_utils import write_text_atomic
+from semgest.motion.motion import smooth_motion
 
 PACKAGE_MODELS = Path(__file__).parent / "models" / "demo"
 SAMPLE_SPEECH = PACKAGE_MODELS / "sample" / "speech.flac"
@@ -65,6 +66,9 @@ class SynthOptions:
     density_bias: float = 0.0  # > 0 opens more gestures (local backend)
     ramp_seconds: float = RAMP_SECONDS
     search_seconds: float = BEAT_SEARCH_S
+    # Gaussian low-pass of the decoded motion (2 frames at 60 fps): the decoder upsamples
+    # each token to 4 frames and leaves jerk at the frame rate; 0 turns it off.
+    smooth_seconds: float = 0.033
 
     def as_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -316,6 +320,7 @@ def merge_and_decode(models: Models, tokens, planned: list[PlannedGesture],
         merged, weight = merge_latents(raw, segments, ramp=ramp, blend=options.blend)
     with clock.stage("decode"):
         motion, raw_motion = _decode(models, tokens, merged, raw, segments, weight, duration)
+        motion = smooth_motion(motion, options.smooth_seconds)
     return motion, raw_motion, planned
 
 

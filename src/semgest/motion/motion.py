@@ -159,3 +159,26 @@ class Motion:
 
 def _lerp(t_old: np.ndarray, values: np.ndarray, t_new: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(t_new, t_old, values[:, c]) for c in range(values.shape[1])], 1)
+
+
+def smooth_motion(motion: Motion, sigma_seconds: float) -> Motion:
+    """A Gaussian low-pass over time (rotations as sign-aligned, renormalised quaternions,
+    and the root path): removes frame-to-frame jitter, e.g. of a decoder that upsamples
+    tokens, while a ``sigma_seconds`` of a few frames leaves gestures intact."""
+    from scipy.ndimage import gaussian_filter1d
+
+    sigma = sigma_seconds * motion.fps
+    if sigma <= 0 or motion.num_frames < 2:
+        return motion
+    q = motion.rotations.copy()
+    # q and -q are one rotation: flip each frame to the hemisphere of the one before.
+    dots = np.sum(q[1:] * q[:-1], axis=-1)
+    signs = np.cumprod(np.where(dots < 0, -1.0, 1.0), axis=0)
+    q[1:] *= signs[..., None]
+    q = gaussian_filter1d(q, sigma, axis=0, mode="nearest")
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    root = gaussian_filter1d(motion.root_translation, sigma, axis=0, mode="nearest")
+    local = motion.local_translations
+    if local is not None:
+        local = gaussian_filter1d(local, sigma, axis=0, mode="nearest")
+    return Motion(motion.skeleton, motion.fps, root, q, local)

@@ -149,8 +149,10 @@ def load_models(model_dir: str | Path | None = None, library=None) -> Models:
     lib = load_library(library) if library is None or isinstance(library, str | Path) else library
     _check_skeleton(tokenizer, lib, tok_dir)
     retriever_dir = folder / "retriever" if (folder / "retriever").is_dir() else None
-    if library is not None and model_dir is None:
-        retriever_dir = None  # the packaged adapter knows only the default library's ids
+    if retriever_dir is None and library is None:
+        from semgest.retrieval.retriever import default_adapter_dir
+
+        retriever_dir = default_adapter_dir()  # packaged, for the default library's ids
     return Models(tokenizer, generator, lib, TokenLibrary(lib, tokenizer), retriever_dir, folder)
 
 
@@ -298,12 +300,15 @@ def _retrieve(models: Models, words: Words, options: SynthOptions) -> list:
     if not len(words):
         return []
     retriever = models.retriever(options)
-    found = []
-    for sentence in split_sentences(words, max_words=MAX_SENTENCE_WORDS):
-        for p in retriever.retrieve(sentence.text).placements:
-            found.append(Placement(sentence.start_index + p.word_index, p.word, p.gesture_id,
-                                   p.label))
-    return found
+    sentences = split_sentences(words, max_words=MAX_SENTENCE_WORDS)
+    texts = [s.text for s in sentences]
+    if hasattr(retriever, "retrieve_many"):  # batched: about twice as fast
+        answers = retriever.retrieve_many(texts)
+    else:
+        answers = [retriever.retrieve(t) for t in texts]
+    return [Placement(sentence.start_index + p.word_index, p.word, p.gesture_id, p.label)
+            for sentence, answer in zip(sentences, answers, strict=True)
+            for p in answer.placements]
 
 
 def merge_and_decode(models: Models, tokens, planned: list[PlannedGesture],

@@ -16,8 +16,9 @@ pytestmark = pytest.mark.skipif(not (PACKAGE_MODELS / "generator").is_dir(),
 def test_packaged_models_fit_together_and_are_small():
     models = load_models()
     assert models.retriever_dir is not None
-    for folder in ("tokenizer", "generator", "retriever"):
-        size = sum(p.stat().st_size for p in (PACKAGE_MODELS / folder).iterdir())
+    for folder in (PACKAGE_MODELS / "tokenizer", PACKAGE_MODELS / "generator",
+                   models.retriever_dir):
+        size = sum(p.stat().st_size for p in folder.iterdir())
         assert size < 40 * 2**20, f"{folder} is {size / 2**20:.0f} MB"
     assert SAMPLE_SPEECH.is_file() and SAMPLE_SPEECH.with_suffix(".words.json").is_file()
 

@@ -111,11 +111,10 @@ def test_mismatched_or_missing_models_fail_clearly(model_dir, tmp_path):
 
 
 def test_a_tokenizer_for_another_skeleton_is_refused(model_dir, tmp_path):
-    from skeleton_fakes import beat_like_skeleton, random_motion
-
     from semgest.motion.features import FeatureStats, motion_to_features
     from semgest.tokenizer import GestureTokenizer
     from semgest.tokenizer import get_preset as tokenizer_preset
+    from skeleton_fakes import beat_like_skeleton, random_motion
 
     motion = random_motion(beat_like_skeleton(), frames=64, fps=60.0)
     stats = FeatureStats.fit([motion_to_features(motion)[0]])

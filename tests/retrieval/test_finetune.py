@@ -1,7 +1,10 @@
 """LoRA fine-tuning on the tiny model: loss falls, the adapter is safetensors + JSON, a
 stopped run resumes, and the trained adapter decodes through the constrained path."""
 
+import copy
 import json
+
+import torch
 
 from semgest.retrieval.constrained import ConstrainedDecoder
 from semgest.retrieval.corpus import Example
@@ -29,6 +32,13 @@ def test_train_save_resume_decode(tiny_model, tokenizer, catalog, tmp_path):
     assert sum(state["losses"][-5:]) < 0.8 * sum(state["losses"][:5])
     assert (tmp_path / "adapter_model.safetensors").is_file()
     assert json.loads((tmp_path / "adapter_config.json").read_text())["r"] == 8
+    from safetensors.torch import load_file
+
+    tensors = load_file(str(tmp_path / "adapter_model.safetensors"))
+    assert tensors and all(t.dtype == torch.float16 for t in tensors.values())  # shipped small
+    assert all(".layers.1." in name for name in tensors)  # LoRA on the top half only
+    saved = json.loads((tmp_path / "retriever.json").read_text())["config"]
+    assert saved["objective"] == "decisions" and saved["answer_format"] == "label-first"
 
     from peft import PeftModel
 
@@ -39,6 +49,27 @@ def test_train_save_resume_decode(tiny_model, tokenizer, catalog, tmp_path):
     out = decoder.decode(EXAMPLES[1].text)
     assert out.answer.replace(" (01 BIG)", "").replace(" (00 POINT AT YOU)", "") == (
         EXAMPLES[1].text) or "(" in out.answer
+
+
+def test_decisions_decode_through_the_boundary_decoder(tiny_model, tokenizer, catalog,
+                                                       tmp_path):
+    """Trained on the decision objective, the boundary decoder puts the taught gesture at
+    the taught word (the fp16 adapter loads back into the float32 model)."""
+    from peft import PeftModel
+
+    from semgest.retrieval.boundary import BoundaryDecoder
+
+    config = TrainConfig(epochs=40, batch_size=3, lr=5e-2, rank=8, alpha=16, dropout=0.0,
+                         lora_layers=1.0, checkpoint_every=100)
+    base = copy.deepcopy(tiny_model)
+    train_lora(tiny_model, tokenizer, catalog, EXAMPLES, tmp_path, config=config,
+               progress=False)
+    model = PeftModel.from_pretrained(base, str(tmp_path))
+    decoder = BoundaryDecoder(model, tokenizer, catalog, prompt_prefix(catalog),
+                              fmt="label-first", prefix_context=model.disable_adapter)
+    out = decoder.decode_many([e.text for e in EXAMPLES])
+    assert [[(p.word_index, p.gesture_id) for p in d.placements] for d in out] == [
+        e.gestures for e in EXAMPLES]
 
 
 def test_resume_continues_the_step_count(tiny_model, tokenizer, catalog, tmp_path):

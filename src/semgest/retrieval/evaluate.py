@@ -37,16 +37,23 @@ def set_f1(predicted: set[str], reference: set[str]) -> float:
     return 2 * len(predicted & reference) / (len(predicted) + len(reference))
 
 
-def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = True) -> dict:
-    """Run ``retriever`` over ``examples``; the metrics as one flat dict (plus outputs)."""
+def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = True,
+             batch: int = 8) -> dict:
+    """Run ``retriever`` over ``examples``; the metrics as one flat dict (plus outputs).
+    A retriever with ``retrieve_many`` gets ``batch`` sentences at a time."""
     from tqdm import tqdm
 
     tp = n_pred = n_ref = words = tags = exact = repairs = 0
     seconds = 0.0
     label_f1s, outputs = [], []
     started = time.perf_counter()
-    for example in tqdm(examples, disable=not progress, desc="eval"):
-        out = retriever.retrieve(example.text)
+    many = getattr(retriever, "retrieve_many", None)
+    results = []
+    for first in tqdm(range(0, len(examples), batch if many else 1), disable=not progress,
+                      desc="eval"):
+        chunk = examples[first:first + (batch if many else 1)]
+        results += many([e.text for e in chunk]) if many else [retriever.retrieve(chunk[0].text)]
+    for example, out in zip(examples, results, strict=True):
         predicted = [(p.word_index, p.gesture_id) for p in out.placements]
         tp += placement_counts(predicted, example.gestures)
         n_pred, n_ref, words = n_pred + len(predicted), n_ref + len(example.gestures), words + len(
@@ -78,9 +85,14 @@ def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = T
 def eval_command(library=None, split: str = "test", *, backend: str = "local",
                  mode: str = "zero", model_dir=None, bias: float = 0.0,
                  base_url: str | None = None, model_name: str | None = None,
-                 limit: int | None = None, as_json: bool = True, progress: bool = False) -> str:
+                 limit: int | None = None, as_json: bool = True, progress: bool = False,
+                 calibrate: bool = True) -> str:
     """``semgest eval retriever --library L --split test [--backend B] [--mode M]
-    [--model DIR] --json``: one JSON object of the metrics (outputs left out), or a table."""
+    [--model DIR] --json``: one JSON object of the metrics (outputs left out), or a table.
+
+    Thresholds come from dev, never from the split evaluated: the embedding baseline's and
+    the zero-/few-shot local models' are fitted here (``calibrate``), a fine-tuned adapter
+    brings the one fitted after its training; ``bias`` adds on top."""
     from semgest.retrieval.corpus import examples_for
     from semgest.retrieval.retriever import make_retriever, resolve_library
 
@@ -91,10 +103,14 @@ def eval_command(library=None, split: str = "test", *, backend: str = "local",
         from semgest.retrieval.embedding_baseline import fit_threshold
 
         fit_threshold(retriever, examples_for(lib, "dev"))
+    elif backend == "local" and calibrate and (mode != "finetuned" or not retriever.offset):
+        retriever.calibrate(examples_for(lib, "dev"))
     examples = examples_for(lib, split)[:limit]
     metrics = evaluate(retriever, examples, progress=progress, keep_outputs=False)
     metrics.pop("outputs")
     metrics.update(backend=backend, mode=mode, split=split)
+    if backend == "local":
+        metrics["bias"] = retriever.decoder.bias
     if as_json:
         return json.dumps(metrics)
     return "\n".join(f"{k:34s} {v:.3f}" if isinstance(v, float) else f"{k:34s} {v}"

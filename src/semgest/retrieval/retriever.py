@@ -17,6 +17,7 @@ from semgest.errors import SemgestError
 from semgest.retrieval.task import Catalog, Placement, catalog_from_library, format_answer
 
 MODES = ("zero", "few", "finetuned")
+PACKAGED_ADAPTER = Path(__file__).parent / "data" / "retriever"  # for the default library
 BACKENDS = ("local", "openai", "embedding")
 DEFAULT_SHOTS = 4
 
@@ -59,66 +60,142 @@ def few_shot_examples(library, catalog: Catalog, k: int = DEFAULT_SHOTS) -> list
 
 
 class LocalRetriever:
-    """SmolLM2 with constrained decoding; ``model_dir`` holds a LoRA adapter (finetuned)."""
+    """SmolLM2 with constrained decoding; ``model_dir`` holds a LoRA adapter (finetuned).
+
+    ``decoder="boundary"`` (default, :mod:`semgest.retrieval.boundary`): one pass scores
+    every word boundary, then only the opened gestures are decoded; ``"sequential"``: the
+    token-by-token :class:`~semgest.retrieval.constrained.ConstrainedDecoder`. ``bias`` is
+    the density knob (> 0 places more), added to the threshold calibrated on dev (stored
+    with a fine-tuned adapter, or set by :meth:`calibrate`)."""
 
     def __init__(self, library=None, mode: str = "zero", model_dir=None, *, bias: float = 0.0,
                  shots: int = DEFAULT_SHOTS, scheme: str = "semantic", base=None,
-                 rescore: bool = False):
+                 rescore: bool = False, decoder: str = "boundary"):
+        from semgest.retrieval.boundary import BoundaryDecoder
         from semgest.retrieval.constrained import ConstrainedDecoder
         from semgest.retrieval.local import load_base
         from semgest.retrieval.task import prompt_prefix
 
         if mode not in MODES:
             raise SemgestError(f"unknown mode {mode!r} (choose from {', '.join(MODES)})")
+        if decoder not in ("boundary", "sequential"):
+            raise SemgestError(f"unknown decoder {decoder!r} (boundary or sequential)")
         self.library = resolve_library(library)
+        state, fmt, self.offset, self.weight = {}, "paper", 0.0, 0.0
         if mode == "finetuned":
-            scheme = _adapter_scheme(model_dir)
+            model_dir = model_dir or default_adapter_dir()
+            state = _adapter_state(model_dir)
+            config = state.get("config", {})
+            scheme = config.get("scheme", "semantic")
+            if config.get("objective", "lm") == "decisions":
+                fmt = config.get("answer_format", "paper")
+            self.offset = float(state.get("bias", 0.0))
+            self.weight = float(state.get("weight", 0.0))
+        if fmt != "paper" and decoder == "sequential":
+            raise SemgestError(f"this adapter answers in the {fmt!r} format: use the boundary "
+                               "decoder")
         self.catalog = catalog_from_library(self.library, scheme)
+        trained = {(e["code"], e["gesture_id"]) for e in state.get("catalog", [])}
+        if trained and trained != {(e.code, e.gesture_id) for e in self.catalog.entries}:
+            raise SemgestError("this adapter was fine-tuned for another library (or other "
+                               "identifiers): train one for it with semgest train retriever",
+                               model_dir)
         model, tokenizer = base or load_base()
         examples = few_shot_examples(self.library, self.catalog, shots) if mode == "few" else []
         prefix = prompt_prefix(self.catalog, examples)
-        self.mode = mode
+        self.mode, self.kind, self.user_bias = mode, decoder, bias
         if mode == "finetuned":
             model = _with_adapter(model, model_dir)
-        self.decoder = ConstrainedDecoder(model, tokenizer, self.catalog, prefix, bias=bias,
-                                          prefix_context=getattr(model, "disable_adapter", None),
-                                          rescore=rescore)
+        context = getattr(model, "disable_adapter", None)
+        if decoder == "boundary":
+            self.decoder = BoundaryDecoder(model, tokenizer, self.catalog, prefix, fmt=fmt,
+                                           bias=self.offset + bias, prefix_context=context,
+                                           weight=self.weight)
+        else:
+            self.decoder = ConstrainedDecoder(model, tokenizer, self.catalog, prefix,
+                                              bias=self.offset + bias, prefix_context=context,
+                                              rescore=rescore)
         self.decoder.prefix_kv()
         if mode == "finetuned":  # prefix state is from the base; merge the rest for speed
             merged = model.merge_and_unload()
             self.decoder.model = self.decoder.lm = merged
 
     def calibrate(self, examples) -> float:
-        """Set the density bias so that, on ``examples`` (dev), as many boundaries open a
-        gesture as the reference has gestures; returns the bias."""
+        """Fit the threshold on ``examples`` (dev, never test): the boundary decoder takes
+        the bias with the best placement F1, the sequential one the bias whose density
+        matches the reference. Returns it (the user's ``bias`` still adds on top)."""
         import numpy as np
 
-        margins = np.concatenate([self.decoder.boundary_margins(e.text) for e in examples])
-        wanted = sum(len(e.gestures) for e in examples) / max(1, len(margins))
-        self.decoder.bias = float(-np.quantile(margins, 1 - wanted)) if wanted > 0 else 0.0
-        return self.decoder.bias
+        if self.kind == "boundary":
+            from semgest.retrieval.boundary import calibrate
+
+            scored = self.decoder.score_many([e.text for e in examples], top_fraction=0.3)
+            self.offset, self.weight, self.dev_f1 = calibrate(
+                scored, [e.gestures for e in examples], self.decoder.radius)
+            self.decoder.weight = self.weight
+        else:
+            margins = np.concatenate([self.decoder.boundary_margins(e.text) for e in examples])
+            wanted = sum(len(e.gestures) for e in examples) / max(1, len(margins))
+            self.offset = float(-np.quantile(margins, 1 - wanted)) if wanted > 0 else 0.0
+        self.decoder.bias = self.offset + self.user_bias
+        return self.offset
 
     def retrieve(self, text: str) -> Retrieved:
-        out = self.decoder.decode(text)
-        n = len(out.placements)
-        return Retrieved(out.placements, out.answer, out.seconds, tags=n, exact=n)
+        return self.retrieve_many([text])[0]
+
+    def retrieve_many(self, texts: list[str]) -> list[Retrieved]:
+        """Several sentences at once (batched by the boundary decoder)."""
+        if self.kind == "boundary":
+            decoded = self.decoder.decode_many(list(texts))
+        else:
+            decoded = [self.decoder.decode(t) for t in texts]
+        return [Retrieved(d.placements, d.answer, d.seconds, tags=len(d.placements),
+                          exact=len(d.placements)) for d in decoded]
 
     def retrieve_free(self, text: str, max_new_tokens: int | None = None) -> Retrieved:
         """Unconstrained ``generate`` (for the comparison), parsed and repaired."""
+        from semgest.retrieval.constrained import ConstrainedDecoder
         from semgest.retrieval.task import parse_answer
 
-        answer, seconds = self.decoder.generate_free(text, max_new_tokens)
+        free = self.decoder
+        if not isinstance(free, ConstrainedDecoder):
+            free = ConstrainedDecoder(self.decoder.model, self.decoder.tokenizer, self.catalog,
+                                      self.decoder.prefix_text)
+            free._prefix_kv = self.decoder.prefix_kv()
+        answer, seconds = free.generate_free(text, max_new_tokens)
         parsed = parse_answer(answer, text, self.catalog)
         return Retrieved(parsed.placements, answer, seconds, parsed.tags, parsed.exact,
                          parsed.repairs, parsed.notes)
 
 
-def _adapter_scheme(model_dir) -> str:
+def calibrate_adapter(library, model_dir, *, corpus_path=None) -> dict:
+    """Fit a fine-tuned adapter's density threshold on the dev split and store it (``bias``
+    and ``dev_f1`` in its ``retriever.json``); returns the updated state."""
+    from semgest.io_utils import write_text_atomic
+    from semgest.retrieval.corpus import examples_for
+    from semgest.retrieval.finetune import STATE_FILE
+
+    lib = resolve_library(library)
+    retriever = LocalRetriever(lib, "finetuned", model_dir)
+    retriever.offset = 0.0
+    bias = retriever.calibrate(examples_for(lib, "dev", corpus_path))
+    state = _adapter_state(model_dir)
+    state.update(bias=bias, weight=retriever.weight, dev_f1=getattr(retriever, "dev_f1", None))
+    write_text_atomic(Path(model_dir) / STATE_FILE, json.dumps(state, indent=1))
+    return state
+
+
+def default_adapter_dir() -> Path | None:
+    """The adapter shipped with the package (fine-tuned for the default library), if any."""
+    return PACKAGED_ADAPTER if (PACKAGED_ADAPTER / "retriever.json").is_file() else None
+
+
+def _adapter_state(model_dir) -> dict:
     from semgest.retrieval.finetune import read_adapter_state
 
     if model_dir is None:
         raise SemgestError("--mode finetuned needs --model DIR (from semgest train retriever)")
-    return read_adapter_state(model_dir).get("config", {}).get("scheme", "semantic")
+    return read_adapter_state(model_dir)
 
 
 def _with_adapter(model, model_dir):
@@ -130,9 +207,10 @@ def _with_adapter(model, model_dir):
 def make_retriever(library=None, backend: str = "local", mode: str = "zero", model_dir=None,
                    *, bias: float = 0.0, base_url: str | None = None,
                    model_name: str | None = None, threshold: float | None = None,
-                   rescore: bool = False):
+                   rescore: bool = False, decoder: str = "boundary"):
     if backend == "local":
-        return LocalRetriever(library, mode, model_dir, bias=bias, rescore=rescore)
+        return LocalRetriever(library, mode, model_dir, bias=bias, rescore=rescore,
+                              decoder=decoder)
     if backend == "embedding":
         from semgest.retrieval.embedding_baseline import EmbeddingRetriever
 
@@ -159,9 +237,9 @@ def retrieve_command(text: str, *, library=None, backend: str = "local", mode: s
     return out.answer
 
 
-def train_command(library=None, out_dir="runs/retriever", *, max_minutes: float = 50.0,
-                  epochs: float = 4.0, scheme: str = "semantic", progress: bool = True,
-                  corpus_path=None) -> dict:
+def train_command(library=None, out_dir="runs/retriever", *, max_minutes: float | None = 35.0,
+                  epochs: float = 5.0, scheme: str = "semantic", progress: bool = True,
+                  corpus_path=None, calibrate: bool = True, **config) -> dict:
     """``semgest train retriever --library L -o DIR [--max-minutes M]``: LoRA-fine-tune
     SmolLM2 on the library's training split (its corpus + example sentences); resumes
     from ``DIR`` if a run is there. Returns the final state (step, losses, finished)."""
@@ -173,8 +251,12 @@ def train_command(library=None, out_dir="runs/retriever", *, max_minutes: float 
     catalog = catalog_from_library(lib, scheme)
     examples = examples_for(lib, "train", corpus_path)
     model, tokenizer = load_base()
-    config = TrainConfig(epochs=epochs, max_minutes=max_minutes, scheme=scheme)
+    config = TrainConfig(epochs=epochs, max_minutes=35.0 if max_minutes is None else max_minutes,
+                         scheme=scheme, **config)
     extra = {"library": str(getattr(lib, "path", None) or "default"), "train_rows": len(examples),
              "catalog": [e.__dict__ for e in catalog.entries], "started": time.time()}
-    return train_lora(model, tokenizer, catalog, examples, out_dir, config=config,
-                      progress=progress, extra_state=extra)
+    state = train_lora(model, tokenizer, catalog, examples, out_dir, config=config,
+                       progress=progress, extra_state=extra)
+    if calibrate:
+        state = calibrate_adapter(lib, out_dir, corpus_path=corpus_path)
+    return state

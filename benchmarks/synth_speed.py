@@ -44,12 +44,13 @@ def main() -> None:
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
 
-    from semgest.pipeline import load_models, synthesize, write_outputs
+    from semgest.pipeline import SynthOptions, load_models, synthesize, write_outputs
 
     folder = Path(tempfile.mkdtemp(prefix="synth-speed-"))
     wav, words = speech(args.seconds, folder)
     t0 = time.perf_counter()
     models = load_models(args.model)
+    models.retriever(SynthOptions())  # the LLM and its adapter: loading, not synthesis
     loading = time.perf_counter() - t0
     runs = []
     for k in range(args.repeats + 1):  # the first run warms caches (token library, LLM)

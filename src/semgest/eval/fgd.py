@@ -31,17 +31,16 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from semgest.config_io import CONFIG_FILE, DictConfig, read_model_config
+from semgest.config_io import DictConfig
 from semgest.errors import SemgestError
-from semgest.eval.data import iter_clips, on_default_skeleton, resampled
+from semgest.eval.data import iter_clips, resampled
+from semgest.eval.encoder import MotionEncoder
 from semgest.io_utils import atomic_path, write_text_atomic
-from semgest.motion.features import FeatureStats, feature_dims, motion_to_features
+from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.motion import Motion
 from semgest.motion.skeleton import Skeleton
 
 FORMAT = "semgest.fgd_encoder.v1"
-WEIGHTS_FILE = "model.safetensors"
-STATS_FILE = "feature_stats.safetensors"
 LOG_FILE = "train_log.jsonl"
 CACHE_FILE = "features_cache.safetensors"
 
@@ -145,72 +144,11 @@ def pad_to_stride(x: np.ndarray, stride: int) -> np.ndarray:
 
 
 # -- the encoder with its normalisation and skeleton ---------------------------------------
-class FGDEncoder:
-    def __init__(self, config: FGDConfig, skeleton: Skeleton, stats: FeatureStats,
-                 model: MotionAutoencoder | None = None, meta: dict[str, Any] | None = None):
-        dims = feature_dims(len(skeleton))
-        if stats.mean.shape != (dims,):
-            raise SemgestError(f"feature statistics have {stats.mean.shape[0]} dimensions, "
-                               f"the skeleton needs {dims}")
-        self.config, self.skeleton, self.stats = config, skeleton, stats
-        self.model = model or MotionAutoencoder(config, dims)
-        self.model.eval()
-        self.meta = meta or {}
-
-    def save_pretrained(self, directory: str | Path, extra: dict[str, Any] | None = None) -> Path:
-        from safetensors.torch import save_file
-
-        from semgest.tokenizer.tokenizer import skeleton_to_json
-
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
-        tensors = {k: v.detach().cpu().contiguous().clone()
-                   for k, v in self.model.state_dict().items()}
-        with atomic_path(directory / WEIGHTS_FILE) as tmp:
-            save_file(tensors, str(tmp), metadata={"format": FORMAT})
-        self.stats.save(directory / STATS_FILE)
-        meta = {**self.meta, **(extra or {}), "format": FORMAT, "config": self.config.to_dict(),
-                "skeleton": skeleton_to_json(self.skeleton)}
-        write_text_atomic(directory / CONFIG_FILE, json.dumps(meta, indent=1) + "\n")
-        return directory
-
-    @classmethod
-    def from_pretrained(cls, directory: str | Path) -> FGDEncoder:
-        from safetensors.torch import load_file
-
-        from semgest.tokenizer.tokenizer import skeleton_from_json
-
-        directory = Path(directory)
-        meta = read_model_config(directory, FORMAT, "FGD encoder")
-        try:
-            config = FGDConfig.from_dict(meta.pop("config"))
-            skeleton = skeleton_from_json(meta.pop("skeleton"))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise SemgestError(f"bad FGD encoder config ({exc})", directory / CONFIG_FILE) from None
-        meta.pop("format")
-        enc = cls(config, skeleton, FeatureStats.load(directory / STATS_FILE), meta=meta)
-        weights = directory / WEIGHTS_FILE
-        if not weights.is_file():
-            raise SemgestError("model weights not found", weights)
-        try:
-            enc.model.load_state_dict(load_file(str(weights)))
-        except RuntimeError as exc:
-            raise SemgestError(f"weights do not match the config ({exc})", weights) from None
-        except Exception as exc:  # safetensors raises its own types on corrupt files
-            raise SemgestError(f"not a safetensors file ({exc})", weights) from None
-        enc.model.eval()
-        return enc
-
-    def features(self, motion: Motion) -> np.ndarray:
-        """Normalised ``[T, F]`` float32 features at the encoder's frame rate."""
-        if motion.skeleton.names != self.skeleton.names:
-            motion = on_default_skeleton(motion)
-            if motion.skeleton.names != self.skeleton.names:
-                raise SemgestError("the motion's skeleton differs from the FGD encoder's")
-        if motion.num_frames == 0:
-            raise SemgestError("cannot embed a motion without frames")
-        feats = motion_to_features(resampled(motion, self.config.fps))[0]
-        return self.stats.normalize(feats).astype(np.float32)
+class FGDEncoder(MotionEncoder):
+    CONFIG = FGDConfig
+    NETWORK = MotionAutoencoder
+    FORMAT = FORMAT
+    KIND = "FGD encoder"
 
     @torch.no_grad()
     def embed_features(self, feats: np.ndarray) -> np.ndarray:

@@ -46,23 +46,20 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from semgest.config_io import CONFIG_FILE, DictConfig, read_model_config
+from semgest.config_io import DictConfig
 from semgest.errors import SemgestError
 from semgest.eval.data import (
     crop_or_hold,
     iter_clips,
     mirror_motion,
-    on_default_skeleton,
     resampled,
 )
-from semgest.io_utils import atomic_path, write_text_atomic
-from semgest.motion.features import FeatureStats, feature_dims, motion_to_features
+from semgest.eval.encoder import MotionEncoder
+from semgest.io_utils import write_text_atomic
+from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.motion import Motion
-from semgest.motion.skeleton import Skeleton
 
 FORMAT = "semgest.sc_encoder.v1"
-WEIGHTS_FILE = "model.safetensors"
-STATS_FILE = "feature_stats.safetensors"
 LOG_FILE = "train_log.jsonl"
 TEXT_DIM = 384
 
@@ -162,71 +159,11 @@ def info_nce(motion: torch.Tensor, text: torch.Tensor, log_scale: torch.Tensor) 
 
 
 # -- the encoder with its normalisation ----------------------------------------------------
-class SemanticScorer:
-    def __init__(self, config: SCConfig, skeleton: Skeleton, stats: FeatureStats,
-                 model: MotionTextEncoder | None = None, meta: dict[str, Any] | None = None):
-        dims = feature_dims(len(skeleton))
-        if stats.mean.shape != (dims,):
-            raise SemgestError(f"feature statistics have {stats.mean.shape[0]} dimensions, "
-                               f"the skeleton needs {dims}")
-        self.config, self.skeleton, self.stats = config, skeleton, stats
-        self.model = model or MotionTextEncoder(config, dims)
-        self.model.eval()
-        self.meta = meta or {}
-
-    def save_pretrained(self, directory: str | Path, extra: dict[str, Any] | None = None) -> Path:
-        from safetensors.torch import save_file
-
-        from semgest.tokenizer.tokenizer import skeleton_to_json
-
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
-        tensors = {k: v.detach().cpu().contiguous().clone()
-                   for k, v in self.model.state_dict().items()}
-        with atomic_path(directory / WEIGHTS_FILE) as tmp:
-            save_file(tensors, str(tmp), metadata={"format": FORMAT})
-        self.stats.save(directory / STATS_FILE)
-        meta = {**self.meta, **(extra or {}), "format": FORMAT, "config": self.config.to_dict(),
-                "skeleton": skeleton_to_json(self.skeleton)}
-        write_text_atomic(directory / CONFIG_FILE, json.dumps(meta, indent=1) + "\n")
-        return directory
-
-    @classmethod
-    def from_pretrained(cls, directory: str | Path) -> SemanticScorer:
-        from safetensors.torch import load_file
-
-        from semgest.tokenizer.tokenizer import skeleton_from_json
-
-        directory = Path(directory)
-        meta = read_model_config(directory, FORMAT, "SC encoder")
-        try:
-            config = SCConfig.from_dict(meta.pop("config"))
-            skeleton = skeleton_from_json(meta.pop("skeleton"))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise SemgestError(f"bad SC encoder config ({exc})", directory / CONFIG_FILE) from None
-        meta.pop("format")
-        scorer = cls(config, skeleton, FeatureStats.load(directory / STATS_FILE), meta=meta)
-        weights = directory / WEIGHTS_FILE
-        if not weights.is_file():
-            raise SemgestError("model weights not found", weights)
-        try:
-            scorer.model.load_state_dict(load_file(str(weights)))
-        except RuntimeError as exc:
-            raise SemgestError(f"weights do not match the config ({exc})", weights) from None
-        except Exception as exc:  # safetensors raises its own types on corrupt files
-            raise SemgestError(f"not a safetensors file ({exc})", weights) from None
-        scorer.model.eval()
-        return scorer
-
-    def features(self, motion: Motion) -> np.ndarray:
-        if motion.skeleton.names != self.skeleton.names:
-            motion = on_default_skeleton(motion)
-            if motion.skeleton.names != self.skeleton.names:
-                raise SemgestError("the motion's skeleton differs from the SC encoder's")
-        if motion.num_frames == 0:
-            raise SemgestError("cannot score a motion without frames")
-        feats = motion_to_features(resampled(motion, self.config.fps))[0]
-        return self.stats.normalize(feats).astype(np.float32)
+class SemanticScorer(MotionEncoder):
+    CONFIG = SCConfig
+    NETWORK = MotionTextEncoder
+    FORMAT = FORMAT
+    KIND = "SC encoder"
 
     def windows(self, feats: np.ndarray) -> np.ndarray:
         """``[W, segment_frames, F]``: the whole segment held/cropped, or sliding windows."""

@@ -239,6 +239,9 @@ def synthesize(audio: str | Path, *, transcript: str | Path | None = None,
     clock = _Clock()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
+        # Library deprecation notices are for us, not for the user's timeline.
+        warnings.simplefilter("ignore", FutureWarning)
+        warnings.simplefilter("ignore", DeprecationWarning)
         with clock.stage("features"):
             feats = audio_features(audio, models.generator.config.token_rate)
             beats = audio_beats(audio)
@@ -446,6 +449,9 @@ def synth_command(audio: str | Path, out_dir: str | Path | None = None, *,
     """``semgest synth``: synthesise, write the folder, and say what is where."""
     t0 = time.perf_counter()
     models = load_models(model_dir, library)
+    options = options or SynthOptions()
+    if options.semantic and (transcript is not None or text is not None):
+        models.retriever(options)  # the LLM loads here, so it counts as loading
     loading = time.perf_counter() - t0
     result = synthesize(audio, transcript=transcript, text=text, models=models,
                         options=options)

@@ -252,8 +252,22 @@ def _train_retriever(args: argparse.Namespace) -> None:
 def _train_generator(args: argparse.Namespace) -> None:
     from semgest.generator.train import train_generator
 
-    out = train_generator(args.data, args.tokenizer, args.output, args.preset,
-                          resume=args.resume, max_minutes=args.max_minutes, seed=args.seed)
+    if args.finetune_semantic:
+        if args.init_from is None:
+            raise SemgestError("--finetune-semantic needs --init-from BASE_GENERATOR_DIR")
+        options = {"plain_mix": args.plain_mix, "max_sentences": args.max_sentences}
+        out = train_generator(None, args.tokenizer, args.output, resume=args.resume,
+                              max_minutes=args.max_minutes, seed=args.seed,
+                              finetune_semantic=True, library=args.library,
+                              init_from=args.init_from,
+                              finetune_options={k: v for k, v in options.items()
+                                                if v is not None})
+    elif args.data is None or args.tokenizer is None:
+        raise SemgestError("semgest train generator needs --data and --tokenizer "
+                           "(or --finetune-semantic --init-from DIR)")
+    else:
+        out = train_generator(args.data, args.tokenizer, args.output, args.preset,
+                              resume=args.resume, max_minutes=args.max_minutes, seed=args.seed)
     print(f"wrote {out}")
 
 
@@ -337,8 +351,15 @@ def _add_training_commands(sub) -> None:
                      help="start from this trained tokenizer (fine-tune on other data)")
     tok.set_defaults(func=_train_tokenizer)
     gen = what.add_parser("generator", help="audio-conditioned GPT over motion tokens")
-    gen.add_argument("--data", required=True, help="reader:path with audio, e.g. beat:DIR")
-    gen.add_argument("--tokenizer", type=Path, required=True, help="trained tokenizer folder")
+    gen.add_argument("--data", help="reader:path with audio, e.g. beat:DIR")
+    gen.add_argument("--tokenizer", type=Path, help="trained tokenizer folder")
+    gen.add_argument("--finetune-semantic", action="store_true",
+                     help="Sec. 6.2: fine-tune --init-from on library strokes in TTS speech")
+    gen.add_argument("--init-from", type=Path, help="the base generator to fine-tune")
+    gen.add_argument("--library", type=Path, help="gesture library (default: shipped)")
+    gen.add_argument("--plain-mix", type=float,
+                     help="share of plain windows per batch (default 0.125; 0 = the paper)")
+    gen.add_argument("--max-sentences", type=int, help="annotated sentences to speak")
     gen.add_argument("--preset", choices=["tiny", "demo", "paper"], default="demo")
     gen.add_argument("-o", "--output", type=Path, required=True)
     gen.add_argument("--resume", action="store_true")

@@ -65,12 +65,16 @@ TOKENIZER_FILES = ("config.json", "model.safetensors", "feature_stats.safetensor
 # -- paired data ---------------------------------------------------------------------------
 @dataclass
 class TokenPair:
-    """One clip: raw audio features ``[L, A]`` and codes ``[2R, L]`` (body, then hands)."""
+    """One clip: raw audio features ``[L, A]`` and codes ``[2R, L]`` (body, then hands).
+
+    ``valid`` ``[L]`` (bool) selects the steps whose codes count in the loss; None: all
+    (semantic fine-tuning counts only the merge intervals)."""
 
     name: str
     audio: np.ndarray
     codes: np.ndarray
     meta: dict[str, Any] = field(default_factory=dict)
+    valid: np.ndarray | None = None
 
 
 PairReader = Callable[[str, GestureTokenizer, "int | None"], Iterator[TokenPair]]
@@ -122,19 +126,31 @@ def _spec_key(spec: str) -> str:
     return f"{reader}:{Path(folder).resolve()}" if folder else spec
 
 
+def pairs_cache_file(data: str, tok_hash: str, cache_dir: Path | None,
+                     max_clips: int | None) -> tuple[str, Path | None]:
+    """The cache key text of ``data``'s pairs under a tokenizer hash, and its file."""
+    key_text = json.dumps([tok_hash, _spec_key(data), max_clips, FEATURE_VERSION])
+    key = hashlib.sha256(key_text.encode()).hexdigest()[:16]
+    return key_text, cache_dir / f"pairs-{key}.safetensors" if cache_dir is not None else None
+
+
+def read_cached_pairs(cache: Path) -> dict[str, TokenPair]:
+    from safetensors.numpy import load_file
+
+    arrays = load_file(str(cache))
+    names = json.loads(cache.with_suffix(".json").read_text(encoding="utf-8"))["names"]
+    return {n: TokenPair(n, arrays[f"{n}/audio"], arrays[f"{n}/codes"]) for n in names}
+
+
 def load_pairs(data: str, tokenizer_dir: str | Path, cache_dir: Path | None,
                max_clips: int | None = None) -> dict[str, TokenPair]:
     """All pairs of ``data`` by name, from the cache when the tokenizer is unchanged."""
-    from safetensors.numpy import load_file, save_file
+    from safetensors.numpy import save_file
 
-    key_text = json.dumps([tokenizer_hash(tokenizer_dir), _spec_key(data), max_clips,
-                           FEATURE_VERSION])
-    key = hashlib.sha256(key_text.encode()).hexdigest()[:16]
-    cache = cache_dir / f"pairs-{key}.safetensors" if cache_dir is not None else None
+    key_text, cache = pairs_cache_file(data, tokenizer_hash(tokenizer_dir), cache_dir,
+                                       max_clips)
     if cache is not None and cache.is_file():
-        arrays = load_file(str(cache))
-        names = json.loads(cache.with_suffix(".json").read_text(encoding="utf-8"))["names"]
-        return {n: TokenPair(n, arrays[f"{n}/audio"], arrays[f"{n}/codes"]) for n in names}
+        return read_cached_pairs(cache)
     tokenizer = GestureTokenizer.from_pretrained(tokenizer_dir)
     reader, _, folder = data.partition(":")
     source = (PAIR_READERS[reader](folder, tokenizer, max_clips) if reader in PAIR_READERS
@@ -160,7 +176,8 @@ def pair_rows(pair: TokenPair, stats: AudioFeatureStats | None, cfg: GeneratorCo
     ctx = audio_context(torch.from_numpy(np.asarray(feats, np.float32))[None],
                         cfg.audio_lookahead)[0]
     prev = torch.cat([torch.full_like(codes[:, :1], cfg.codebook_size), codes[:, :-1]], dim=1)
-    valid = torch.ones(codes.shape[1], 1)
+    valid = (torch.ones(codes.shape[1], 1) if pair.valid is None
+             else torch.from_numpy(np.asarray(pair.valid, np.float32).reshape(-1, 1)))
     rows = torch.cat([prev.T.float(), codes.T.float(), ctx, valid], dim=1)
     return torch.cat([rows, torch.zeros_like(rows[:1])]).numpy()
 
@@ -211,8 +228,8 @@ def make_optimizer(model: GeneratorModel, tcfg: GeneratorTrainConfig) -> torch.o
 
 # -- the loop -------------------------------------------------------------------------------
 def train_generator(
-    data: str,
-    tokenizer: str | Path,
+    data: str | None,
+    tokenizer: str | Path | None,
     out_dir: str | Path,
     preset: str = "demo",
     *,
@@ -222,22 +239,50 @@ def train_generator(
     max_steps: int | None = None,
     max_clips: int | None = None,
     progress: bool = True,
+    finetune_semantic: bool = False,
+    library: Any = None,
+    init_from: str | Path | None = None,
+    finetune_options: dict[str, Any] | None = None,
 ) -> Path:
     """Train (or with ``resume`` continue) a generator into ``out_dir``; returns ``out_dir``.
 
     CLI: ``semgest train generator --data SPEC --tokenizer DIR --preset P -o DIR [--resume]
     [--max-minutes M]`` maps to ``train_generator(SPEC, DIR, OUT, P, resume=...,
     max_minutes=M)``.
+
+    ``finetune_semantic=True`` fine-tunes the generator in ``init_from`` for the semantic
+    gestures of ``library`` (paper Sec. 6.2, :mod:`semgest.generator.finetune`): ``data``
+    and ``preset`` are unused, the network, audio normalisation and training settings come
+    from the base (learning rate / 10), ``tokenizer`` may be None (the base's copy), and
+    ``finetune_options`` go to :func:`~semgest.generator.finetune.prepare_finetune`. The
+    run folder also gets ``finetune_report.json``: losses before/after on plain dev data
+    and on the merge intervals. CLI: ``semgest train generator --finetune-semantic
+    --library L --init-from DIR [--tokenizer DIR] -o OUT``.
     """
     out_dir = Path(out_dir)
     rank, world = setup_distributed()
-    run = get_preset(preset, seed=seed, max_steps=max_steps, max_clips=max_clips)
-    cfg = model_config_for(run, tokenizer)
-    tcfg = run.train
+    started = time.monotonic()
+    ft = None
+    if finetune_semantic:
+        from semgest.generator.finetune import prepare_finetune
+
+        if init_from is None:
+            raise SemgestError("semantic fine-tuning needs the base generator (init_from)")
+        ft = prepare_finetune(init_from, tokenizer, library, out_dir, seed=seed,
+                              max_steps=max_steps, progress=progress and rank == 0,
+                              **(finetune_options or {}))
+        tokenizer, cfg, tcfg = ft.tokenizer_dir, ft.base.config, ft.train
+    else:
+        if data is None or tokenizer is None:
+            raise SemgestError("training a generator needs --data and --tokenizer")
+        run = get_preset(preset, seed=seed, max_steps=max_steps, max_clips=max_clips)
+        cfg = model_config_for(run, tokenizer)
+        tcfg = run.train
     checkpoint = find_checkpoint(out_dir) if resume else None
     if checkpoint is not None:  # the settings of the run being continued win
         saved = json.loads((checkpoint / "config.json").read_text(encoding="utf-8"))
-        if saved.get("tokenizer_hash") != tokenizer_hash(tokenizer):
+        expected = ft.meta["tokenizer_hash"] if ft else tokenizer_hash(tokenizer)
+        if saved.get("tokenizer_hash") != expected:
             raise SemgestError("the checkpoint was trained on other tokens (its tokenizer "
                                "differs); start a new run instead of --resume", checkpoint)
         cfg = GeneratorConfig.from_dict(saved["config"])
@@ -248,14 +293,21 @@ def train_generator(
     torch.set_num_threads(tcfg.threads)
     torch.manual_seed(tcfg.seed)
 
-    pairs = load_ranked_pairs(data, tokenizer, out_dir / CACHE_DIR, tcfg.max_clips, rank)
-    _check_pairs(pairs, cfg)
-    split = split_clips(list(pairs), tcfg.dev_clips, tcfg.seed)
-    stats = AudioFeatureStats.from_features([pairs[n].audio for n in split["train"]],
-                                            cfg.token_rate)
-    meta = {"train": tcfg.to_dict(), "data": data, "split": split,
-            "tokenizer_hash": tokenizer_hash(tokenizer)}
-    gen = GestureGenerator(cfg, audio_stats=stats, meta=meta)
+    if ft is not None:  # the base's weights and audio statistics, the semantic pairs
+        pairs, split = ft.pairs.pairs, ft.split
+        _check_pairs(pairs, cfg)
+        stats = ft.base.audio_stats
+        gen = GestureGenerator(cfg, audio_stats=stats, meta=ft.meta)
+        gen.model.load_state_dict(ft.base.model.state_dict())
+    else:
+        pairs = load_ranked_pairs(data, tokenizer, out_dir / CACHE_DIR, tcfg.max_clips, rank)
+        _check_pairs(pairs, cfg)
+        split = split_clips(list(pairs), tcfg.dev_clips, tcfg.seed)
+        stats = AudioFeatureStats.from_features([pairs[n].audio for n in split["train"]],
+                                                cfg.token_rate)
+        meta = {"train": tcfg.to_dict(), "data": data, "split": split,
+                "tokenizer_hash": tokenizer_hash(tokenizer)}
+        gen = GestureGenerator(cfg, audio_stats=stats, meta=meta)
     model = gen.model
     opt = make_optimizer(model, tcfg)
     state = TrainState()
@@ -270,7 +322,8 @@ def train_generator(
 
     window = min(cfg.block_size, max(2, round(tcfg.clip_seconds * cfg.token_rate)))
     rows = [pair_rows(pairs[n], stats, cfg) for n in split["train"]]
-    sampler = WindowSampler(rows, window, tcfg.seed, rank)
+    sampler = (ft.sampler(rows, window, tcfg.seed, rank) if ft is not None  # merge intervals
+               else WindowSampler(rows, window, tcfg.seed, rank))
     model.train()
     net: torch.nn.Module = model
     if world > 1:
@@ -314,6 +367,12 @@ def train_generator(
         save_checkpoint(out_dir, gen, opt, state, {})
         gen.save_pretrained(out_dir, {"step": state.step,
                                       "elapsed_seconds": state.elapsed_seconds})
+        if ft is not None:
+            from semgest.generator.finetune import finetune_report
+
+            model.eval()
+            finetune_report(ft, gen, out_dir, round(time.monotonic() - started, 2),
+                            state.step)
     if dist.is_initialized():
         dist.barrier()
     return out_dir
@@ -350,8 +409,8 @@ def main(argv: list[str] | None = None) -> None:
     import argparse
 
     ap = argparse.ArgumentParser(description="train the gesture generator")
-    ap.add_argument("--data", required=True)
-    ap.add_argument("--tokenizer", required=True)
+    ap.add_argument("--data")
+    ap.add_argument("--tokenizer")
     ap.add_argument("--preset", default="demo")
     ap.add_argument("-o", "--out", required=True)
     ap.add_argument("--resume", action="store_true")
@@ -359,10 +418,17 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--max-steps", type=int)
     ap.add_argument("--max-clips", type=int)
     ap.add_argument("--seed", type=int)
+    ap.add_argument("--finetune-semantic", action="store_true",
+                    help="fine-tune --init-from for the semantic gestures of --library")
+    ap.add_argument("--init-from", help="the base generator folder (--finetune-semantic)")
+    ap.add_argument("--library", help="gesture library (default: the shipped one)")
     args = ap.parse_args(argv)
+    if not args.finetune_semantic and (args.data is None or args.tokenizer is None):
+        ap.error("--data and --tokenizer are required (unless --finetune-semantic)")
     train_generator(args.data, args.tokenizer, args.out, args.preset, resume=args.resume,
                     max_minutes=args.max_minutes, seed=args.seed, max_steps=args.max_steps,
-                    max_clips=args.max_clips)
+                    max_clips=args.max_clips, finetune_semantic=args.finetune_semantic,
+                    library=args.library, init_from=args.init_from)
 
 
 if __name__ == "__main__":

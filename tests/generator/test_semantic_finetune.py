@@ -1,0 +1,218 @@
+"""Semantic fine-tuning (Sec. 6.2): pairs with strokes at the merge intervals, masked loss.
+
+A fake TTS (evenly spaced words, a silent wav) and a fake analysis (seeded features, a
+beat at each word) replace piper and librosa, so the test runs in seconds; the strokes are
+real: the default library's clips encoded by the tiny tokenizer.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import soundfile as sf
+
+from semgest.align import place, plan_merges
+from semgest.audio.transcript import Word, Words
+from semgest.errors import SemgestError
+from semgest.generator import GestureGenerator
+from semgest.generator.finetune import (
+    REPORT_FILE,
+    Sentence,
+    SpeechCache,
+    prepare_finetune,
+    resolve_tokenizer,
+    rhythmic_codes,
+    weights_hash,
+)
+from semgest.generator.train import CACHE_DIR, pair_rows, train_generator
+from semgest.library import load_library
+from semgest.library.tokens import TokenLibrary
+from semgest.tokenizer import GestureTokenizer
+
+WORD_S, SR = 0.3, 8000
+SENTENCES = [
+    Sentence("a", "so we keep growing this thing bigger and bigger every single year now",
+             ((3, "growth"),)),
+    Sentence("b", "you are the one who made this happen for all of us here today",
+             ((0, "point_you"), (12, "point_down"))),
+    Sentence("c", "there are three things I want you to take away from this talk",
+             ((2, "count_three"),)),
+    Sentence("d", "the station is just over there past the bridge on the left side",
+             ((5, "point_there"),)),
+    Sentence("e", "that was my mistake and not theirs at all so I will fix it",
+             ((2, "point_me"),)),
+    Sentence("f", "the office is two floors up from the lobby where we met before",
+             ((5, "point_up"),)),
+]
+TTS_CALLS: list[str] = []
+
+
+def fake_tts(text: str, wav):
+    TTS_CALLS.append(text)
+    tokens = text.split()
+    sf.write(wav, np.zeros(int(SR * (len(tokens) * WORD_S + 0.6)), np.float32), SR)
+    return Words([Word(w, 0.3 + i * WORD_S, 0.3 + (i + 0.8) * WORD_S)
+                  for i, w in enumerate(tokens)])
+
+
+def fake_analyse(wav, rate):
+    duration = sf.info(str(wav)).duration
+    steps = int(np.ceil(duration * rate))
+    feats = np.random.default_rng(steps).normal(size=(steps, 48)).astype(np.float32)
+    beats = 0.3 + WORD_S * np.arange(int(duration / WORD_S)) + 0.1
+    return feats, beats[beats < duration], duration
+
+
+@pytest.fixture(scope="module")
+def base_dir(tmp_path_factory, tokenizer_dir):
+    out = tmp_path_factory.mktemp("base")
+    train_generator("fakepairs:unused", tokenizer_dir, out, "tiny", max_steps=20,
+                    progress=False)
+    return out
+
+
+@pytest.fixture(scope="module")
+def token_cache(tmp_path_factory):
+    mp = pytest.MonkeyPatch()
+    mp.setenv("SEMGEST_CACHE", str(tmp_path_factory.mktemp("semgest-cache")))
+    yield
+    mp.undo()
+
+
+def speech_cache(folder, rate):
+    return SpeechCache(folder, rate, tts=fake_tts, voice="fake", analyse=fake_analyse)
+
+
+@pytest.fixture(scope="module")
+def setup(tmp_path_factory, base_dir, token_cache):
+    out = tmp_path_factory.mktemp("ft-setup")
+    rate = GestureGenerator.from_pretrained(base_dir).config.token_rate
+    return prepare_finetune(base_dir, None, None, out, sentences=SENTENCES,
+                            speech=speech_cache(out / "tts", rate), progress=False), out
+
+
+def test_only_merge_interval_steps_are_valid_and_hold_the_stroke_codes(setup, token_cache):
+    ft, out = setup
+    lib = load_library()
+    tokens = TokenLibrary(lib, GestureTokenizer.from_pretrained(ft.tokenizer_dir))
+    speech = speech_cache(out / "tts", ft.base.config.token_rate)
+    r = ft.base.config.codebooks
+    assert len(ft.pairs.pairs) == len(SENTENCES)
+    placed = 0
+    for sentence in SENTENCES:
+        pair = ft.pairs.pairs[f"sem-{sentence.id}"]
+        s = speech.get(sentence.text)
+        steps = pair.codes.shape[1]
+        rhythm = rhythmic_codes(ft.base, s, speech.key(sentence.text), steps, ft.train.seed,
+                                out / CACHE_DIR / f"rhythm-{weights_hash(ft.base)}")
+        expected_valid = np.zeros(steps, bool)
+        for g in pair.meta["gestures"]:
+            stroke = tokens.tokens(g["id"], g["variant"])
+            # the plan synthesis makes, and place()'s first step
+            planned, _ = plan_merges([_P(g["word_index"], g["id"], g["label"], g["variant"])],
+                                     s.words, s.beats, s.duration_s, tokens.seconds)
+            seg = place(planned[0], stroke.latents, ft.base.config.token_rate,
+                        len(s.features))
+            a, b = seg.start_step, seg.start_step + seg.length
+            assert (g["start_step"], g["end_step"]) == (a, b)
+            assert a <= round(planned[0].merge_time * ft.base.config.token_rate) < b
+            np.testing.assert_array_equal(pair.codes[:r, a:b], stroke.codes["body"])
+            np.testing.assert_array_equal(pair.codes[r:, a:b], stroke.codes["hands"])
+            expected_valid[a:b] = True
+            placed += 1
+        np.testing.assert_array_equal(pair.valid, expected_valid)
+        # the pair ends after its last stroke and the audio look-ahead (causal: no loss after)
+        last = max(g["end_step"] for g in pair.meta["gestures"])
+        assert steps == min(len(s.features), last + ft.base.config.audio_lookahead)
+        # outside the strokes: the base generator's own rhythmic tokens
+        np.testing.assert_array_equal(pair.codes[:, ~expected_valid],
+                                      rhythm[:, :len(expected_valid)][:, ~expected_valid])
+        rows = pair_rows(pair, ft.base.audio_stats, ft.base.config)
+        np.testing.assert_array_equal(rows[:-1, -1] > 0.5, expected_valid)
+    assert placed == ft.pairs.gestures == 7
+
+
+class _P:
+    def __init__(self, word_index, gesture_id, label, variant):
+        self.word_index, self.gesture_id, self.label, self.variant = (
+            word_index, gesture_id, label, variant)
+
+
+def test_speech_is_synthesised_once_per_text(tmp_path):
+    TTS_CALLS.clear()
+    cache = speech_cache(tmp_path, 15.0)
+    first = cache.get(SENTENCES[0].text)
+    again = speech_cache(tmp_path, 15.0).get(SENTENCES[0].text)  # a new run: from disk
+    assert [SENTENCES[0].text] == TTS_CALLS
+    assert [w.word for w in again.words] == SENTENCES[0].text.split()
+    np.testing.assert_array_equal(first.features, again.features)
+    assert speech_cache(tmp_path, 15.0).key("x") != SpeechCache(
+        tmp_path, 15.0, tts=fake_tts, voice="other", analyse=fake_analyse).key("x")
+
+
+def test_finetuning_lowers_the_merge_loss_and_reports_plain_loss(tmp_path, base_dir,
+                                                                 token_cache):
+    base = GestureGenerator.from_pretrained(base_dir)
+    speech = speech_cache(tmp_path / "tts", base.config.token_rate)
+    train_generator(None, None, tmp_path / "ft", finetune_semantic=True, init_from=base_dir,
+                    max_steps=40, progress=False,
+                    finetune_options={"sentences": SENTENCES, "speech": speech,
+                                      "learning_rate": 3e-3})  # the tiny base barely trained
+    report = json.loads((tmp_path / "ft" / REPORT_FILE).read_text())
+    losses = report["losses"]
+    assert losses["merge_train"]["after"] < 0.9 * losses["merge_train"]["before"]
+    assert losses["plain_dev"]["clips"] == len(base.meta["split"]["dev"]) > 0
+    assert np.isfinite([losses["plain_dev"]["before"], losses["plain_dev"]["after"]]).all()
+    assert report["pairs"] == len(SENTENCES)
+    tuned = GestureGenerator.from_pretrained(tmp_path / "ft")
+    np.testing.assert_array_equal(tuned.audio_stats.mean, base.audio_stats.mean)  # not refit
+    assert tuned.meta["finetune"]["init_from"] == str(base_dir)
+    assert tuned.meta["split"] == base.meta["split"] and tuned.tokenizer_dir is not None
+
+
+def test_a_foreign_tokenizer_is_refused(tmp_path, base_dir):
+    import torch
+    from tokenizer_fakes import synthetic_motion
+
+    from semgest.motion.features import FeatureStats, motion_to_features
+    from semgest.tokenizer import get_preset
+
+    torch.manual_seed(1)
+    motion = synthetic_motion(120, seed=3)
+    stats = FeatureStats.fit([motion_to_features(motion)[0]])
+    other = GestureTokenizer(get_preset("tiny").model, motion.skeleton, stats)
+    other.encode(motion)
+    other.save_pretrained(tmp_path / "other")
+    base = GestureGenerator.from_pretrained(base_dir)
+    with pytest.raises(SemgestError, match="not the one"):
+        resolve_tokenizer(base_dir, base, tmp_path / "other")
+    assert resolve_tokenizer(base_dir, base, None) == base.tokenizer_dir
+
+
+def test_needs_a_base_generator(tmp_path):
+    with pytest.raises(SemgestError, match="base generator"):
+        train_generator(None, None, tmp_path, finetune_semantic=True)
+
+
+def test_plain_mix_adds_whole_plain_windows_to_each_batch(setup, base_dir):
+    from dataclasses import replace
+
+    from semgest.generator.finetune import _base_pair_cache, plain_pairs
+
+    ft, out = setup
+    _, plain = plain_pairs(ft.base, base_dir, ft.tokenizer_dir, out / CACHE_DIR, "train")
+    assert sorted(p.name for p in plain) == ft.base.meta["split"]["train"]
+    # the base trained from another working folder: its one cache of these tokens is used
+    found = _base_pair_cache(base_dir / CACHE_DIR, "fakepairs:/elsewhere",
+                             ft.base.meta["tokenizer_hash"], None)
+    assert found is not None and found.parent == base_dir / CACHE_DIR
+    mixed = replace(ft, plain_mix=0.25, plain_train=plain)
+    rows = [pair_rows(ft.pairs.pairs[n], ft.base.audio_stats, ft.base.config)
+            for n in ft.split["train"]]
+    batch = mixed.sampler(rows, 16, seed=0).batch(8, step=3)
+    valid = batch[..., -1] > 0.5
+    assert valid[6:].all()  # 2 plain windows: every step counts
+    stroke = ft.pairs.pairs["sem-a"].meta["gestures"][0]
+    assert (valid[:6].sum(axis=1) >= stroke["end_step"] - stroke["start_step"]).all()

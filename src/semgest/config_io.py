@@ -47,3 +47,21 @@ def read_model_config(directory: Path, fmt: str, kind: str) -> dict[str, Any]:
     if not isinstance(meta, dict) or meta.get("format") != fmt:
         raise SemgestError(f"not a {fmt} config", path)
     return meta
+
+
+def load_weights(module, weights: Path) -> None:
+    """Load a safetensors state dict into ``module`` (then in eval mode), with clear errors
+    for a missing or corrupt file and for weights of another shape."""
+    from safetensors.torch import load_file
+
+    if not weights.is_file():
+        raise SemgestError("model weights not found", weights)
+    try:
+        state = load_file(str(weights))
+    except Exception as exc:  # safetensors raises its own types on corrupt files
+        raise SemgestError(f"not a safetensors file ({exc})", weights) from None
+    try:
+        module.load_state_dict(state)
+    except RuntimeError as exc:
+        raise SemgestError(f"weights do not match the config ({exc})", weights) from None
+    module.eval()

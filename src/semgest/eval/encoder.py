@@ -9,7 +9,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from semgest.config_io import CONFIG_FILE, read_model_config
+from semgest.config_io import CONFIG_FILE, load_weights, read_model_config
 from semgest.errors import SemgestError
 from semgest.eval.data import on_default_skeleton, resampled
 from semgest.io_utils import atomic_path, write_text_atomic
@@ -60,8 +60,6 @@ class MotionEncoder:
 
     @classmethod
     def from_pretrained(cls, directory: str | Path):
-        from safetensors.torch import load_file
-
         from semgest.tokenizer.tokenizer import skeleton_from_json
 
         directory = Path(directory)
@@ -73,16 +71,7 @@ class MotionEncoder:
             raise SemgestError(f"bad {cls.KIND} config ({exc})", directory / CONFIG_FILE) from None
         meta.pop("format")
         encoder = cls(config, skeleton, FeatureStats.load(directory / STATS_FILE), meta=meta)
-        weights = directory / WEIGHTS_FILE
-        if not weights.is_file():
-            raise SemgestError("model weights not found", weights)
-        try:
-            encoder.model.load_state_dict(load_file(str(weights)))
-        except RuntimeError as exc:
-            raise SemgestError(f"weights do not match the config ({exc})", weights) from None
-        except Exception as exc:  # safetensors raises its own types on corrupt files
-            raise SemgestError(f"not a safetensors file ({exc})", weights) from None
-        encoder.model.eval()
+        load_weights(encoder.model, directory / WEIGHTS_FILE)
         return encoder
 
     def features(self, motion: Motion) -> np.ndarray:

@@ -16,7 +16,7 @@ import numpy as np
 import torch
 
 from semgest.audio.features import AudioFeatureStats
-from semgest.config_io import CONFIG_FILE, read_model_config
+from semgest.config_io import CONFIG_FILE, load_weights, read_model_config
 from semgest.errors import SemgestError
 from semgest.generator.config import GeneratorConfig
 from semgest.generator.model import GeneratorModel, audio_context
@@ -70,8 +70,6 @@ class GestureGenerator:
 
     @classmethod
     def from_pretrained(cls, directory: str | Path) -> GestureGenerator:
-        from safetensors.torch import load_file
-
         directory = Path(directory)
         meta = read_config(directory)
         try:
@@ -82,18 +80,7 @@ class GestureGenerator:
         stats_path = directory / AUDIO_STATS_FILE
         stats = AudioFeatureStats.load(stats_path) if stats_path.is_file() else None
         gen = cls(config, audio_stats=stats, meta=meta)
-        weights = directory / WEIGHTS_FILE
-        if not weights.is_file():
-            raise SemgestError("model weights not found", weights)
-        try:
-            state = load_file(str(weights))
-        except Exception as exc:  # safetensors raises its own types on corrupt files
-            raise SemgestError(f"not a safetensors file ({exc})", weights) from None
-        try:
-            gen.model.load_state_dict(state)
-        except RuntimeError as exc:
-            raise SemgestError(f"weights do not match the config ({exc})", weights) from None
-        gen.model.eval()
+        load_weights(gen.model, directory / WEIGHTS_FILE)
         gen.directory = directory
         return gen
 

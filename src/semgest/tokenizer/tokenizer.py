@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from semgest.config_io import CONFIG_FILE, read_model_config
+from semgest.config_io import CONFIG_FILE, load_weights, read_model_config
 from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path, write_text_atomic
 from semgest.motion.features import (
@@ -151,8 +151,6 @@ class GestureTokenizer:
 
     @classmethod
     def from_pretrained(cls, directory: str | Path) -> GestureTokenizer:
-        from safetensors.torch import load_file
-
         directory = Path(directory)
         meta = read_config(directory)
         try:
@@ -161,18 +159,7 @@ class GestureTokenizer:
         except (KeyError, TypeError, ValueError) as exc:
             raise SemgestError(f"bad tokenizer config ({exc})", directory / CONFIG_FILE) from None
         tok = cls(config, skeleton, FeatureStats.load(directory / STATS_FILE))
-        weights = directory / WEIGHTS_FILE
-        if not weights.is_file():
-            raise SemgestError("model weights not found", weights)
-        try:
-            state = load_file(str(weights))
-        except Exception as exc:  # safetensors raises its own types on corrupt files
-            raise SemgestError(f"not a safetensors file ({exc})", weights) from None
-        try:
-            tok.model.load_state_dict(state)
-        except RuntimeError as exc:
-            raise SemgestError(f"weights do not match the config ({exc})", weights) from None
-        tok.model.eval()
+        load_weights(tok.model, directory / WEIGHTS_FILE)
         return tok
 
     # -- features ------------------------------------------------------------------------------

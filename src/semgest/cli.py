@@ -592,6 +592,10 @@ def _version() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    import warnings
+
+    # transformers' notice about its own cache API is for us, not for the user.
+    warnings.filterwarnings("ignore", message=".*past_key_values.*", category=FutureWarning)
     args = build_parser().parse_args(argv)
     try:
         args.func(args)

@@ -65,3 +65,14 @@ def load_weights(module, weights: Path) -> None:
     except RuntimeError as exc:
         raise SemgestError(f"weights do not match the config ({exc})", weights) from None
     module.eval()
+
+
+def preset_with_overrides(presets: dict[str, Any], name: str, kind: str, **train: Any):
+    """``presets[name]`` (a model + train pair) with the non-``None`` training overrides."""
+    from dataclasses import replace
+
+    if name not in presets:
+        raise SemgestError(f"unknown {kind} preset {name!r}; presets: {', '.join(presets)}")
+    preset = presets[name]
+    overrides = {k: v for k, v in train.items() if v is not None}
+    return type(preset)(preset.model, replace(preset.train, **overrides))

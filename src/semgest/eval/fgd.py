@@ -22,7 +22,7 @@ import json
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +31,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from semgest.config_io import DictConfig
+from semgest.config_io import DictConfig, preset_with_overrides
 from semgest.errors import SemgestError
 from semgest.eval.data import iter_clips, resampled
 from semgest.eval.encoder import MotionEncoder
@@ -98,11 +98,8 @@ PRESETS: dict[str, FGDPreset] = {
 
 
 def get_preset(name: str, **train: Any) -> FGDPreset:
-    if name not in PRESETS:
-        raise SemgestError(f"unknown FGD preset {name!r}; presets: {', '.join(PRESETS)}")
-    preset = PRESETS[name]
-    overrides = {k: v for k, v in train.items() if v is not None}
-    return FGDPreset(preset.model, replace(preset.train, **overrides))
+    """A preset with training overrides (``None`` values are ignored)."""
+    return preset_with_overrides(PRESETS, name, "FGD", **train)
 
 
 # -- the network ---------------------------------------------------------------------------

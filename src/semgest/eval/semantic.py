@@ -37,7 +37,7 @@ import json
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -46,7 +46,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from semgest.config_io import DictConfig
+from semgest.config_io import DictConfig, preset_with_overrides
 from semgest.errors import SemgestError
 from semgest.eval.data import (
     crop_or_hold,
@@ -122,11 +122,8 @@ PRESETS: dict[str, SCPreset] = {
 
 
 def get_preset(name: str, **train: Any) -> SCPreset:
-    if name not in PRESETS:
-        raise SemgestError(f"unknown SC preset {name!r}; presets: {', '.join(PRESETS)}")
-    preset = PRESETS[name]
-    return SCPreset(preset.model, replace(preset.train,
-                                          **{k: v for k, v in train.items() if v is not None}))
+    """A preset with training overrides (``None`` values are ignored)."""
+    return preset_with_overrides(PRESETS, name, "SC", **train)
 
 
 # -- the network ---------------------------------------------------------------------------

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 from semgest.audio.features import FEATURE_DIM
-from semgest.config_io import DictConfig
+from semgest.config_io import DictConfig, preset_with_overrides
 from semgest.errors import SemgestError
 
 
@@ -100,8 +100,4 @@ PRESETS: dict[str, GeneratorPreset] = {
 
 def get_preset(name: str, **train: Any) -> GeneratorPreset:
     """A preset with training overrides (``None`` values are ignored)."""
-    if name not in PRESETS:
-        raise SemgestError(f"unknown generator preset {name!r}; presets: {', '.join(PRESETS)}")
-    preset = PRESETS[name]
-    overrides = {k: v for k, v in train.items() if v is not None}
-    return GeneratorPreset(preset.model, replace(preset.train, **overrides))
+    return preset_with_overrides(PRESETS, name, "generator", **train)

@@ -164,6 +164,13 @@ def _frame_features(y: np.ndarray, sr: int = ANALYSIS_SR) -> np.ndarray:
     with warnings.catch_warnings():  # the CQT warns about clips shorter than its filters
         warnings.simplefilter("ignore", UserWarning)
         chroma = _chroma_cqt(y, sr)  # tuning 0: an estimate would differ between chunks
+    return _with_rhythm(log_mel, mfcc, delta, chroma, sr)
+
+
+def _with_rhythm(log_mel: np.ndarray, mfcc: np.ndarray, delta: np.ndarray,
+                 chroma: np.ndarray, sr: int) -> np.ndarray:
+    """The onset strength and tempogram bands from the log-mel, stacked after the spectral
+    features, all cut to the shortest."""
     # n_fft tells librosa how far to shift the flux back to the frame centres
     onset = librosa.onset.onset_strength(S=log_mel, sr=sr, hop_length=HOP, n_fft=N_FFT)[None]
     tempo = librosa.feature.tempogram(
@@ -187,14 +194,7 @@ def _frame_features_reference(y: np.ndarray, sr: int = ANALYSIS_SR) -> np.ndarra
     with warnings.catch_warnings():  # the CQT warns about clips shorter than its filters
         warnings.simplefilter("ignore", UserWarning)
         chroma = librosa.feature.chroma_cqt(y=y, sr=sr, hop_length=HOP, tuning=0.0)
-    onset = librosa.onset.onset_strength(S=log_mel, sr=sr, hop_length=HOP, n_fft=N_FFT)[None]
-    tempo = librosa.feature.tempogram(
-        onset_envelope=onset[0], sr=sr, hop_length=HOP, win_length=TEMPO_WIN
-    )
-    edges = _tempo_band_edges(sr / HOP)
-    bands = np.stack([tempo[a:b].mean(axis=0) for a, b in itertools.pairwise(edges)])
-    n = min(m.shape[1] for m in (mfcc, chroma, onset, bands))
-    return np.concatenate([m[:, :n] for m in (mfcc, delta, chroma, onset, bands)])
+    return _with_rhythm(log_mel, mfcc, delta, chroma, sr)
 
 
 def pool_to_tokens(

@@ -76,3 +76,14 @@ def preset_with_overrides(presets: dict[str, Any], name: str, kind: str, **train
     preset = presets[name]
     overrides = {k: v for k, v in train.items() if v is not None}
     return type(preset)(preset.model, replace(preset.train, **overrides))
+
+
+def save_weights(module, weights: Path, fmt: str) -> None:
+    """``module``'s state dict as safetensors (contiguous CPU copies), written atomically."""
+    from safetensors.torch import save_file
+
+    from semgest.io_utils import atomic_path
+
+    tensors = {k: v.detach().cpu().contiguous().clone() for k, v in module.state_dict().items()}
+    with atomic_path(weights) as tmp:
+        save_file(tensors, str(tmp), metadata={"format": fmt})

@@ -9,10 +9,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from semgest.config_io import CONFIG_FILE, load_weights, read_model_config
+from semgest.config_io import CONFIG_FILE, load_weights, read_model_config, save_weights
 from semgest.errors import SemgestError
 from semgest.eval.data import on_default_skeleton, resampled
-from semgest.io_utils import atomic_path, write_text_atomic
+from semgest.io_utils import write_text_atomic
 from semgest.motion.features import FeatureStats, feature_dims, motion_to_features
 from semgest.motion.motion import Motion
 from semgest.motion.skeleton import Skeleton
@@ -42,16 +42,11 @@ class MotionEncoder:
         self.meta = meta or {}
 
     def save_pretrained(self, directory: str | Path, extra: dict[str, Any] | None = None) -> Path:
-        from safetensors.torch import save_file
-
         from semgest.tokenizer.tokenizer import skeleton_to_json
 
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
-        tensors = {k: v.detach().cpu().contiguous().clone()
-                   for k, v in self.model.state_dict().items()}
-        with atomic_path(directory / WEIGHTS_FILE) as tmp:
-            save_file(tensors, str(tmp), metadata={"format": self.FORMAT})
+        save_weights(self.model, directory / WEIGHTS_FILE, self.FORMAT)
         self.stats.save(directory / STATS_FILE)
         meta = {**self.meta, **(extra or {}), "format": self.FORMAT,
                 "config": self.config.to_dict(), "skeleton": skeleton_to_json(self.skeleton)}

@@ -16,12 +16,12 @@ import numpy as np
 import torch
 
 from semgest.audio.features import AudioFeatureStats
-from semgest.config_io import CONFIG_FILE, load_weights, read_model_config
+from semgest.config_io import CONFIG_FILE, load_weights, read_model_config, save_weights
 from semgest.errors import SemgestError
 from semgest.generator.config import GeneratorConfig
 from semgest.generator.model import GeneratorModel, audio_context
 from semgest.generator.sampling import SamplingStats, sample_codes
-from semgest.io_utils import atomic_path, write_text_atomic
+from semgest.io_utils import write_text_atomic
 from semgest.tokenizer.tokenizer import Tokens
 
 FORMAT = "semgest.generator.v1"
@@ -54,14 +54,9 @@ class GestureGenerator:
 
     # -- persistence -----------------------------------------------------------------------
     def save_pretrained(self, directory: str | Path, extra: dict[str, Any] | None = None) -> Path:
-        from safetensors.torch import save_file
-
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
-        tensors = {k: v.detach().cpu().contiguous().clone()
-                   for k, v in self.model.state_dict().items()}
-        with atomic_path(directory / WEIGHTS_FILE) as tmp:
-            save_file(tensors, str(tmp), metadata={"format": FORMAT})
+        save_weights(self.model, directory / WEIGHTS_FILE, FORMAT)
         if self.audio_stats is not None:
             self.audio_stats.save(directory / AUDIO_STATS_FILE)
         meta = {**self.meta, **(extra or {}), "format": FORMAT, "config": self.config.to_dict()}

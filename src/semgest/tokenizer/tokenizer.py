@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 import torch
 
-from semgest.config_io import CONFIG_FILE, load_weights, read_model_config
+from semgest.config_io import CONFIG_FILE, load_weights, read_model_config, save_weights
 from semgest.errors import SemgestError
-from semgest.io_utils import atomic_path, write_text_atomic
+from semgest.io_utils import write_text_atomic
 from semgest.motion.features import (
     ROOT_DIMS,
     FeatureStats,
@@ -135,16 +135,11 @@ class GestureTokenizer:
 
     # -- persistence ---------------------------------------------------------------------------
     def save_pretrained(self, directory: str | Path, extra: dict[str, Any] | None = None) -> Path:
-        from safetensors.torch import save_file
-
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         meta = {"format": FORMAT, "config": self.config.to_dict(),
                 "skeleton": skeleton_to_json(self.skeleton), **(extra or {})}
-        tensors = {k: v.detach().cpu().contiguous().clone()
-                   for k, v in self.model.state_dict().items()}
-        with atomic_path(directory / WEIGHTS_FILE) as tmp:
-            save_file(tensors, str(tmp), metadata={"format": FORMAT})
+        save_weights(self.model, directory / WEIGHTS_FILE, FORMAT)
         self.stats.save(directory / STATS_FILE)
         write_text_atomic(directory / CONFIG_FILE, json.dumps(meta, indent=1) + "\n")
         return directory

@@ -207,10 +207,13 @@ def _with_adapter(model, model_dir):
 def make_retriever(library=None, backend: str = "local", mode: str = "zero", model_dir=None,
                    *, bias: float = 0.0, base_url: str | None = None,
                    model_name: str | None = None, threshold: float | None = None,
-                   rescore: bool = False, decoder: str = "boundary"):
+                   rescore: bool = False, decoder: str = "boundary",
+                   scheme: str = "semantic"):
+    """The retriever for ``backend``; ``scheme`` numbers the library's identifiers for the
+    local zero/few-shot modes (a fine-tuned adapter brings its own)."""
     if backend == "local":
         return LocalRetriever(library, mode, model_dir, bias=bias, rescore=rescore,
-                              decoder=decoder)
+                              decoder=decoder, scheme=scheme)
     if backend == "embedding":
         from semgest.retrieval.embedding_baseline import EmbeddingRetriever
 

@@ -389,12 +389,14 @@ def _segments(models: Models, planned: list[PlannedGesture], dropped: list[Dropp
 def _decode(models: Models, tokens, merged, raw, segments, weight, duration: float):
     tok = models.tokenizer
     frames = min(tokens.num_frames, max(1, round(duration * tok.config.fps)))
-    motion = tok.decode_latents(merged, frames, tokens.origin)
-    raw_motion = None
-    if any(s.gesture.hands in ("left", "right") for s in segments):
-        raw_motion = tok.decode_latents(raw, frames, tokens.origin)
-        motion = keep_idle_arms(motion, raw_motion, segments, weight, tok.config.downsample)
-    return motion, raw_motion
+    if not any(s.gesture.hands in ("left", "right") for s in segments):
+        return tok.decode_latents(merged, frames, tokens.origin), None
+    # One-handed gestures keep the idle arm's rhythmic motion: decode both, one per core.
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        pending = pool.submit(tok.decode_latents, raw, frames, tokens.origin)
+        motion = tok.decode_latents(merged, frames, tokens.origin)
+        raw_motion = pending.result()
+    return keep_idle_arms(motion, raw_motion, segments, weight, tok.config.downsample), raw_motion
 
 
 # -- outputs -----------------------------------------------------------------------------------

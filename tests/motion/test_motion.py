@@ -215,3 +215,15 @@ def test_smoothing_removes_frame_jitter_and_survives_quaternion_sign_flips():
     error = lambda m: np.abs(m.positions() - clean.positions()).mean()  # noqa: E731
     assert error(smooth) < 0.7 * error(noisy)  # closer to the clean motion than before
     assert smooth_motion(noisy, 0.0) is noisy
+
+
+@pytest.mark.parametrize("frames", [1, 5, 200])
+def test_gaussian_over_time_matches_scipy_nearest_mode(frames):
+    from scipy.ndimage import gaussian_filter1d
+
+    from semgest.motion.motion import gaussian_over_time
+
+    x = np.random.default_rng(frames).standard_normal((frames, 3, 4))
+    for sigma in (0.7, 2.0, 5.3):
+        expected = gaussian_filter1d(x, sigma, axis=0, mode="nearest")
+        np.testing.assert_allclose(gaussian_over_time(x, sigma), expected, atol=1e-12)

@@ -165,8 +165,6 @@ def smooth_motion(motion: Motion, sigma_seconds: float) -> Motion:
     """A Gaussian low-pass over time (rotations as sign-aligned, renormalised quaternions,
     and the root path): removes frame-to-frame jitter, e.g. of a decoder that upsamples
     tokens, while a ``sigma_seconds`` of a few frames leaves gestures intact."""
-    from scipy.ndimage import gaussian_filter1d
-
     sigma = sigma_seconds * motion.fps
     if sigma <= 0 or motion.num_frames < 2:
         return motion
@@ -175,10 +173,24 @@ def smooth_motion(motion: Motion, sigma_seconds: float) -> Motion:
     dots = np.sum(q[1:] * q[:-1], axis=-1)
     signs = np.cumprod(np.where(dots < 0, -1.0, 1.0), axis=0)
     q[1:] *= signs[..., None]
-    q = gaussian_filter1d(q, sigma, axis=0, mode="nearest")
+    q = gaussian_over_time(q, sigma)
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
-    root = gaussian_filter1d(motion.root_translation, sigma, axis=0, mode="nearest")
+    root = gaussian_over_time(motion.root_translation, sigma)
     local = motion.local_translations
     if local is not None:
-        local = gaussian_filter1d(local, sigma, axis=0, mode="nearest")
+        local = gaussian_over_time(local, sigma)
     return Motion(motion.skeleton, motion.fps, root, q, local)
+
+
+def gaussian_over_time(x: np.ndarray, sigma: float) -> np.ndarray:
+    """Gaussian low-pass along axis 0 (``sigma`` in frames, kernel cut at 4 sigma, edges
+    held), as ``scipy.ndimage.gaussian_filter1d(mode="nearest")`` computes it; numpy only,
+    because importing scipy.ndimage costs seconds on a busy machine."""
+    radius = int(4.0 * sigma + 0.5)
+    taps = np.exp(-0.5 * (np.arange(-radius, radius + 1) / sigma) ** 2)
+    taps /= taps.sum()
+    padded = np.pad(x, [(radius, radius)] + [(0, 0)] * (x.ndim - 1), mode="edge")
+    out = np.zeros(x.shape, dtype=np.result_type(x, np.float64))
+    for k, w in enumerate(taps):
+        out += w * padded[k:k + len(x)]
+    return out

@@ -192,16 +192,23 @@ class BoundaryDecoder:
     def encode(self, text: str) -> list[int]:
         return self.tokenizer.encode(text, add_special_tokens=False)
 
+    def prefix_ids(self) -> list[int]:
+        return self.encode(self.prefix_text)
+
     def prefix_kv(self):
         if self._prefix_kv is None:
             from transformers import DynamicCache
 
             cache = DynamicCache()
             with torch.no_grad(), self.prefix_context():
-                self.lm.model(input_ids=torch.tensor([self.encode(self.prefix_text)]),
+                self.lm.model(input_ids=torch.tensor([self.prefix_ids()]),
                               past_key_values=cache, use_cache=True)
             self._prefix_kv = [(layer.keys, layer.values) for layer in cache.layers]
         return self._prefix_kv
+
+    def use_prefix_kv(self, kv) -> None:
+        """Adopt a prefix state computed elsewhere (e.g. read from the disk cache)."""
+        self._prefix_kv = kv
 
     def _scores(self, hidden: torch.Tensor, tokens: list[int]) -> torch.Tensor:
         return hidden @ self.lm.lm_head.weight[tokens].T

@@ -124,15 +124,22 @@ class ConstrainedDecoder:
         weight = self.lm.lm_head.weight[tokens]
         return hidden @ weight.T
 
+    def prefix_ids(self) -> list[int]:
+        return self.encode(self.prefix_text)
+
     def prefix_kv(self):
         if self._prefix_kv is None:
             from transformers import DynamicCache
 
             cache = DynamicCache()
             with self.prefix_context():
-                self._feed(self.encode(self.prefix_text), cache)
+                self._feed(self.prefix_ids(), cache)
             self._prefix_kv = [(layer.keys, layer.values) for layer in cache.layers]
         return self._prefix_kv
+
+    def use_prefix_kv(self, kv) -> None:
+        """Adopt a prefix state computed elsewhere (e.g. read from the disk cache)."""
+        self._prefix_kv = kv
 
     # -- decoding ---------------------------------------------------------------------------
     @torch.no_grad()

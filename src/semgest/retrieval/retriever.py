@@ -8,6 +8,7 @@ finetuned), ``openai`` (any compatible endpoint) and ``embedding`` (MiniLM basel
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 from dataclasses import dataclass, field
@@ -66,20 +67,29 @@ class LocalRetriever:
     every word boundary, then only the opened gestures are decoded; ``"sequential"``: the
     token-by-token :class:`~semgest.retrieval.constrained.ConstrainedDecoder`. ``bias`` is
     the density knob (> 0 places more), added to the threshold calibrated on dev (stored
-    with a fine-tuned adapter, or set by :meth:`calibrate`)."""
+    with a fine-tuned adapter, or set by :meth:`calibrate`).
+
+    Construction reads the library's identifiers, the instruction prefix's KV state and
+    the LoRA-merged weights from the disk cache of :mod:`semgest.retrieval.local` when it
+    holds them (not for a ``base`` given by the caller, which has no fingerprint), so peft
+    is needed only the first time; ``load_seconds`` breaks the construction time down."""
 
     def __init__(self, library=None, mode: str = "zero", model_dir=None, *, bias: float = 0.0,
                  shots: int = DEFAULT_SHOTS, scheme: str = "semantic", base=None,
                  rescore: bool = False, decoder: str = "boundary"):
-        from semgest.retrieval.boundary import BoundaryDecoder
-        from semgest.retrieval.constrained import ConstrainedDecoder
-        from semgest.retrieval.local import load_base
+        from semgest.retrieval.local import (
+            cache_dir,
+            cached_prefix_kv,
+            load_base,
+            merged_model,
+        )
         from semgest.retrieval.task import prompt_prefix
 
         if mode not in MODES:
             raise SemgestError(f"unknown mode {mode!r} (choose from {', '.join(MODES)})")
         if decoder not in ("boundary", "sequential"):
             raise SemgestError(f"unknown decoder {decoder!r} (boundary or sequential)")
+        self.load_seconds: dict[str, float] = {}
         self.library = resolve_library(library)
         state, fmt, self.offset, self.weight = {}, "paper", 0.0, 0.0
         if mode == "finetuned":
@@ -94,31 +104,44 @@ class LocalRetriever:
         if fmt != "paper" and decoder == "sequential":
             raise SemgestError(f"this adapter answers in the {fmt!r} format: use the boundary "
                                "decoder")
-        self.catalog = catalog_from_library(self.library, scheme)
+        with self._timed("catalog"):
+            self.catalog = cached_catalog(self.library, scheme)
         trained = {(e["code"], e["gesture_id"]) for e in state.get("catalog", [])}
         if trained and trained != {(e.code, e.gesture_id) for e in self.catalog.entries}:
             raise SemgestError("this adapter was fine-tuned for another library (or other "
                                "identifiers): train one for it with semgest train retriever",
                                model_dir)
-        model, tokenizer = base or load_base()
+        with self._timed("base_model"):
+            model, tokenizer = base or load_base()
+            base_folder = None if base else cache_dir()  # a given base has no fingerprint
         examples = few_shot_examples(self.library, self.catalog, shots) if mode == "few" else []
         prefix = prompt_prefix(self.catalog, examples)
         self.mode, self.kind, self.user_bias = mode, decoder, bias
+        self.decoder = self._decoder(model, tokenizer, prefix, fmt, bias, rescore)
+        # The prefix runs on the base, before the adapter: a fine-tuned model sees it with
+        # its adapter off, exactly as in training.
+        with self._timed("prefix_kv"):
+            self.decoder.use_prefix_kv(cached_prefix_kv(self.decoder, base_folder))
         if mode == "finetuned":
-            model = _with_adapter(model, model_dir)
-        context = getattr(model, "disable_adapter", None)
-        if decoder == "boundary":
-            self.decoder = BoundaryDecoder(model, tokenizer, self.catalog, prefix, fmt=fmt,
-                                           bias=self.offset + bias, prefix_context=context,
-                                           weight=self.weight)
-        else:
-            self.decoder = ConstrainedDecoder(model, tokenizer, self.catalog, prefix,
-                                              bias=self.offset + bias, prefix_context=context,
-                                              rescore=rescore)
-        self.decoder.prefix_kv()
-        if mode == "finetuned":  # prefix state is from the base; merge the rest for speed
-            merged = model.merge_and_unload()
+            with self._timed("adapter"):
+                merged = merged_model(model, model_dir, base_folder)
             self.decoder.model = self.decoder.lm = merged
+
+    def _decoder(self, model, tokenizer, prefix: str, fmt: str, bias: float, rescore: bool):
+        from semgest.retrieval.boundary import BoundaryDecoder
+        from semgest.retrieval.constrained import ConstrainedDecoder
+
+        if self.kind == "boundary":
+            return BoundaryDecoder(model, tokenizer, self.catalog, prefix, fmt=fmt,
+                                   bias=self.offset + bias, weight=self.weight)
+        return ConstrainedDecoder(model, tokenizer, self.catalog, prefix,
+                                  bias=self.offset + bias, rescore=rescore)
+
+    @contextlib.contextmanager
+    def _timed(self, stage: str):
+        began = time.perf_counter()
+        yield
+        self.load_seconds[stage] = time.perf_counter() - began
 
     def calibrate(self, examples) -> float:
         """Fit the threshold on ``examples`` (dev, never test): the boundary decoder takes
@@ -161,7 +184,7 @@ class LocalRetriever:
         if not isinstance(free, ConstrainedDecoder):
             free = ConstrainedDecoder(self.decoder.model, self.decoder.tokenizer, self.catalog,
                                       self.decoder.prefix_text)
-            free._prefix_kv = self.decoder.prefix_kv()
+            free.use_prefix_kv(self.decoder.prefix_kv())
         answer, seconds = free.generate_free(text, max_new_tokens)
         parsed = parse_answer(answer, text, self.catalog)
         return Retrieved(parsed.placements, answer, seconds, parsed.tags, parsed.exact,
@@ -198,10 +221,71 @@ def _adapter_state(model_dir) -> dict:
     return read_adapter_state(model_dir)
 
 
-def _with_adapter(model, model_dir):
-    from peft import PeftModel
+def cached_catalog(library, scheme: str = "semantic") -> Catalog:
+    """:func:`~semgest.retrieval.task.catalog_from_library`, with the semantic identifiers
+    (constrained k-means over the gestures' embeddings, seconds for 106 gestures) read from
+    the disk cache when the same embeddings, code and library versions made them before."""
+    from semgest.library.embedding import embed_texts
+    from semgest.library.identifiers import assign_semantic_ids, gesture_texts
+    from semgest.retrieval.local import derived_caching
 
-    return PeftModel.from_pretrained(model, str(model_dir)).eval()
+    inventory = getattr(library, "inventory", library)
+    gestures = inventory.gestures
+    if scheme != "semantic" or not derived_caching() or \
+            all(g.semantic_id is not None for g in gestures):  # as catalog_from_library
+        return catalog_from_library(library, scheme)
+    embeddings = embed_texts(gesture_texts(gestures))
+    path, key = _catalog_cache(gestures, embeddings)
+    codes = _read_codes(path, key, len(gestures))
+    if codes is None:
+        assigned = assign_semantic_ids(inventory, scheme, embeddings=embeddings)
+        codes = [g.semantic_id for g in assigned.gestures]
+        _write_codes(path, key, codes)
+    updated = [g.model_copy(update={"semantic_id": c}) for g, c in zip(gestures, codes,
+                                                                        strict=True)]
+    return catalog_from_library(inventory.model_copy(update={"gestures": updated}), scheme)
+
+
+def _catalog_cache(gestures, embeddings) -> tuple[Path, str]:
+    """Where the identifiers are cached, and their key: the gesture ids in order, the
+    embeddings' bytes, the identifier code's source, the clustering libraries' versions."""
+    import hashlib
+
+    import numpy as np
+
+    from semgest.library import identifiers
+    from semgest.retrieval.local import derived_path, fingerprint, library_versions
+
+    vectors = hashlib.sha256(np.ascontiguousarray(embeddings, dtype=np.float32)).hexdigest()
+    source = hashlib.sha256(Path(identifiers.__file__).read_bytes()).hexdigest()
+    key = fingerprint("catalog-v1", {"seed": 0}, [g.id for g in gestures], vectors, source,
+                      library_versions("numpy", "scipy", "scikit-learn", "ortools",
+                                       "k-means-constrained"))
+    return derived_path("catalog", key, ".json"), key
+
+
+def _read_codes(path: Path, key: str, count: int) -> list[str] | None:
+    import warnings
+
+    if not path.is_file():
+        return None
+    try:
+        stored = json.loads(path.read_text())
+        codes = stored["codes"]
+        if stored["key"] != key or len(codes) != count or len(set(codes)) != count \
+                or not all(isinstance(c, str) and c.isdigit() for c in codes):
+            raise ValueError("not the identifiers of this library")
+        return codes
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        warnings.warn(f"ignoring the cache file {path} ({exc}); recomputing it", stacklevel=3)
+        return None
+
+
+def _write_codes(path: Path, key: str, codes: list[str]) -> None:
+    from semgest.io_utils import write_text_atomic
+
+    with contextlib.suppress(OSError):  # an unwritable cache only costs the time next run
+        write_text_atomic(path, json.dumps({"key": key, "codes": codes}))
 
 
 def make_retriever(library=None, backend: str = "local", mode: str = "zero", model_dir=None,

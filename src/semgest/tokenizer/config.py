@@ -9,6 +9,7 @@ from semgest.config_io import DictConfig
 from semgest.errors import SemgestError
 
 QUANTIZERS = ("rvq", "vq")
+DEAD_CODE_RULES = ("tokens", "windows")
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,10 @@ class TokenizerConfig(DictConfig):
     ema_decay: float = 0.99
     kmeans_iters: int = 10
     dead_code_ratio: float = 0.1  # a code used less than this x the mean usage is replaced
+    # How usage is judged for that (training only; see tokenizer/upkeep.py): "tokens", the
+    # library's count of tokens, re-seeded at random encoder outputs; "windows", the number
+    # of training windows that use a code, re-seeded inside the most widely used codes.
+    dead_code_rule: str = "tokens"
     # Eq. 5: w1 pose, w2 velocity and acceleration, w3 commitment, w4 codebook (EMA here).
     w_pose: float = 1.0
     w_velocity: float = 1.0
@@ -48,6 +53,9 @@ class TokenizerConfig(DictConfig):
             raise SemgestError(f"downsample must be a power of two, got {d}")
         if self.quantizer not in QUANTIZERS:
             raise SemgestError(f"quantizer must be one of {QUANTIZERS}, got {self.quantizer!r}")
+        if self.dead_code_rule not in DEAD_CODE_RULES:
+            raise SemgestError(f"dead_code_rule must be one of {DEAD_CODE_RULES}, "
+                               f"got {self.dead_code_rule!r}")
         if self.width % self.heads:
             raise SemgestError(f"width {self.width} is not divisible by heads {self.heads}")
 
@@ -84,6 +92,15 @@ class TrainConfig(DictConfig):
     threads: int = 1
 
 
+# Fields that say how codebooks are kept up during training, not what the network is: a
+# run started from a trained tokenizer (--init-from) takes them from its preset.
+UPKEEP_FIELDS = ("dead_code_ratio", "dead_code_rule")
+
+
+def with_preset_upkeep(trained: TokenizerConfig, preset: TokenizerConfig) -> TokenizerConfig:
+    return replace(trained, **{f: getattr(preset, f) for f in UPKEEP_FIELDS})
+
+
 @dataclass(frozen=True)
 class Preset:
     model: TokenizerConfig
@@ -105,6 +122,9 @@ PRESETS: dict[str, Preset] = {
         TokenizerConfig(
             downsample=4, width=128, code_dim=64, res_blocks=2, heads=4, attention_radius=16,
             num_quantizers=4, codebook_size=256, w_positions=0.02,
+            # Issue 4: under "tokens" (0.1 or 0.5) 43% of level 0's codes went unused on the
+            # 44 SeG dev clips; codes each reached by only a few training clips.
+            dead_code_ratio=0.7, dead_code_rule="windows",
         ),
         TrainConfig(batch_size=16, max_steps=5000, learning_rate=1e-3, warmup_steps=100,
                     checkpoint_every=250),

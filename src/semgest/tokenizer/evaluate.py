@@ -21,6 +21,7 @@ from semgest.motion.motion import Motion
 from semgest.motion.rotations import quat_angle_deg
 from semgest.tokenizer.model import PARTS
 from semgest.tokenizer.tokenizer import GestureTokenizer, read_config
+from semgest.tokenizer.upkeep import windows_dead_fraction
 
 SPLITS = ("dev", "train", "all")
 
@@ -152,10 +153,15 @@ def evaluate_tokenizer(
 
 
 def training_dead_codes(tok: GestureTokenizer) -> dict[str, list[float]]:
-    """Per level, the fraction of codes the library would now replace as dead: those whose
-    moving-average usage during training fell below ``dead_code_ratio`` x the mean."""
+    """Per level, the fraction of codes training would now replace as dead: those whose
+    moving-average usage during training fell below ``dead_code_ratio`` x the mean (usage
+    as the config's ``dead_code_rule`` counts it)."""
     out = {}
     for p in PARTS:
+        upkeep = tok.model.part(p).upkeep
+        if upkeep is not None:
+            out[p] = windows_dead_fraction(upkeep)
+            continue
         sizes = [layer._codebook.cluster_size.flatten()
                  for layer in tok.model.part(p).quantizer.layers]
         ratio = tok.config.dead_code_ratio

@@ -14,6 +14,7 @@ from vector_quantize_pytorch import ResidualVQ
 
 from semgest.motion.rotations import sixd_to_matrix_torch
 from semgest.tokenizer.config import TokenizerConfig
+from semgest.tokenizer.upkeep import WindowUsageUpkeep
 
 
 class ResBlock(nn.Module):
@@ -111,6 +112,7 @@ class PartVQVAE(nn.Module):
         super().__init__()
         self.in_dims = in_dims
         self.encoder = Encoder(in_dims, cfg)
+        by_windows = cfg.dead_code_rule == "windows"
         self.quantizer = ResidualVQ(
             dim=cfg.code_dim,
             num_quantizers=cfg.codebooks,
@@ -118,10 +120,13 @@ class PartVQVAE(nn.Module):
             decay=cfg.ema_decay,
             kmeans_init=True,
             kmeans_iters=cfg.kmeans_iters,
-            dead_code_threshold_ratio=cfg.dead_code_ratio,
+            # 0 turns the library's replacement off where the upkeep below does it instead
+            dead_code_threshold_ratio=0.0 if by_windows else cfg.dead_code_ratio,
             commitment_weight=0.0,  # Eq. 5's commitment is on the summed code, computed below
             rotation_trick=False,  # plain straight-through estimator, as in VQ-VAE
         )
+        self.upkeep = (WindowUsageUpkeep(cfg.codebooks, cfg.codebook_size, cfg.ema_decay,
+                                         cfg.dead_code_ratio) if by_windows else None)
         self.decoder = Decoder(in_dims, cfg)
 
     def quantize(self, z: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -135,6 +140,8 @@ class PartVQVAE(nn.Module):
     def forward(self, x: torch.Tensor) -> dict[str, torch.Tensor]:
         z = self.encoder(x)
         zq, codes = self.quantize(z)
+        if self.training and self.upkeep is not None:
+            self.upkeep.step(self.quantizer, z, codes)
         return {"recon": self.decoder(zq), "z": z, "zq": zq, "codes": codes}
 
 
@@ -228,6 +235,14 @@ class TokenizerModel(nn.Module):
 
     def part(self, name: str) -> PartVQVAE:
         return self.body if name == "body" else self.hands
+
+    def load_trained(self, state: dict[str, torch.Tensor]) -> None:
+        """Weights of a trained tokenizer; the upkeep's usage may be missing (a model
+        trained under the "tokens" rule), and then starts afresh."""
+        missing, unexpected = self.load_state_dict(state, strict=False)
+        others = [k for k in missing if ".upkeep." not in k] + list(unexpected)
+        if others:
+            raise RuntimeError(f"weights do not match the model: {others[:5]}")
 
 
 PARTS = ("body", "hands")

@@ -25,7 +25,13 @@ from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path, write_text_atomic
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.skeleton import Skeleton
-from semgest.tokenizer.config import Preset, TokenizerConfig, TrainConfig, get_preset
+from semgest.tokenizer.config import (
+    Preset,
+    TokenizerConfig,
+    TrainConfig,
+    get_preset,
+    with_preset_upkeep,
+)
 from semgest.tokenizer.model import PARTS, part_loss
 from semgest.tokenizer.tokenizer import GestureTokenizer, skeleton_from_json, skeleton_to_json
 
@@ -254,7 +260,8 @@ def train_tokenizer(
     resume=..., max_minutes=M, quantizer="vq", transformer=False)``. ``max_minutes`` limits
     this run (it stops with a checkpoint); ``max_steps`` overrides the preset's step count.
     ``init_from`` (``--init-from DIR``) starts a new run from a trained tokenizer's weights
-    (its config wins over the preset): fine-tuning on other data. The normalisation is
+    (its config wins over the preset, except for how codebooks are kept up, ``UPKEEP_FIELDS``,
+    which come from the preset): fine-tuning on other data. The normalisation is
     refitted on the new data, since it may move joints the old data held still (authored
     clips keep the legs fixed; a weight shift does not), which the old statistics would
     blow up.
@@ -275,7 +282,7 @@ def train_tokenizer(
         print(f"no checkpoint in {out_dir}; starting a new run")
     start = GestureTokenizer.from_pretrained(init_from) if init_from and not checkpoint else None
     if start is not None:
-        run_cfg = Preset(start.config, run_cfg.train)
+        run_cfg = Preset(with_preset_upkeep(start.config, run_cfg.model), run_cfg.train)
     cfg, tcfg = run_cfg.model, run_cfg.train
     torch.set_num_threads(tcfg.threads)
     torch.manual_seed(tcfg.seed)
@@ -290,7 +297,7 @@ def train_tokenizer(
     state = TrainState()
     if start is not None:
         _check_same_skeleton(start.skeleton, skeleton, init_from)
-        tok.model.load_state_dict(start.model.state_dict())
+        tok.model.load_trained(start.model.state_dict())
     if checkpoint is not None:
         loaded, state = load_checkpoint(checkpoint, opt)
         tok.model.load_state_dict(loaded.model.state_dict())

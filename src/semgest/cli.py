@@ -295,10 +295,15 @@ def _eval_synth(args: argparse.Namespace) -> None:
     result = evaluate_synth(
         args.data, runs=args.runs, seed=args.seed, out_dir=args.output, model_dir=args.model,
         library=args.library, fgd_encoder=args.fgd_encoder, sc_encoder=args.sc_encoder,
-        reference=args.reference, max_items=args.max_items,
+        reference=args.reference, max_items=args.max_items, naive_adapter=args.naive_adapter,
         option_overrides={"retriever": args.retriever} if args.retriever else None,
         progress=not args.json)
-    print(json.dumps(result) if args.json else f"wrote {args.output}/report.md")
+    if args.json:
+        print(json.dumps(result))
+        return
+    for why in result["omitted"].values():
+        print(f"note: the naive-indexer row is left out: {why}", file=sys.stderr)
+    print(f"wrote {args.output}/report.md")
 
 
 def _eval_tokenizer(args: argparse.Namespace) -> None:
@@ -410,8 +415,13 @@ def _add_training_commands(sub) -> None:
     syn.add_argument("-o", "--output", type=Path, default=Path("eval-synth"))
     syn.add_argument("--model", type=Path, help="model folder (default: the packaged demo)")
     syn.add_argument("--library", type=Path)
-    syn.add_argument("--fgd-encoder", type=Path)
-    syn.add_argument("--sc-encoder", type=Path)
+    syn.add_argument("--fgd-encoder", type=Path,
+                     help="FGD encoder folder (default: the packaged one, own data only)")
+    syn.add_argument("--sc-encoder", type=Path,
+                     help="SC encoder folder (default: the packaged one, own data only)")
+    syn.add_argument("--naive-adapter", type=Path,
+                     help="retriever adapter trained with --scheme naive, for the "
+                          "naive-indexer row (left out without one)")
     syn.add_argument("--reference", help="real motion for FGD when --data has none")
     syn.add_argument("--max-items", type=int)
     syn.add_argument("--retriever", choices=["local", "embedding", "openai"])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -66,6 +67,7 @@ class FakeOptions:
     seed: int = 0
     retriever: str = "local"
     id_scheme: str = "semantic"
+    retriever_adapter: str | None = None
 
 
 @dataclass
@@ -77,7 +79,9 @@ class FakeResult:
 
 class FakeSynth:
     """``ours``: stops on the audio beats (+ seed jitter); without semantic alignment: stops
-    shifted half a beat; naive indexer: in between. Beats are read from a side table."""
+    shifted half a beat; naive indexer (a retriever adapter given): in between, while
+    ``id_scheme`` alone changes nothing, as with the real fine-tuned retriever. Beats are
+    read from a side table."""
 
     def __init__(self, beats: dict[str, np.ndarray], seconds: float, fps: float = 30.0):
         self.beats, self.seconds, self.fps, self.calls = beats, seconds, fps, []
@@ -88,11 +92,18 @@ class FakeSynth:
         rng = np.random.default_rng(options.seed)
         gap = float(np.median(np.diff(beats)))
         shift = 0.0 if options.semantic else 0.5 * gap
-        if options.semantic and options.id_scheme == "naive":
+        if options.semantic and options.retriever_adapter:  # only a naive adapter changes ids
             shift = 0.2 * gap
         stops = beats + shift + rng.normal(0, 0.02, len(beats))
         motion = stop_motion(stops, self.seconds, self.fps, 0.6 + 0.1 * rng.random())
         return FakeResult(motion, None, {"gestures": [{}] * (2 if options.semantic else 0)})
+
+
+def naive_adapter_dir(path: Path, scheme: str = "naive") -> Path:
+    """A retriever adapter folder as far as the evaluation reads it: its state file."""
+    path.mkdir(parents=True, exist_ok=True)
+    (path / "retriever.json").write_text(json.dumps({"step": 1, "config": {"scheme": scheme}}))
+    return path
 
 
 def bag_of_words(texts):

@@ -92,3 +92,18 @@ def test_seg_clips_load_on_the_default_skeleton(seg_dir):
 
     assert clip.motion.skeleton.names == default_skeleton().names
     assert clip.meta["label"]
+
+
+def test_encoder_input_holds_frozen_features_and_clips_outliers():
+    from semgest.eval.encoder import MAX_ABS_Z, encoder_input
+    from semgest.motion.features import FeatureStats
+
+    train = np.random.default_rng(0).normal(size=(500, 3))
+    train[:, 1] = 95.0  # never moves in the training data (like the root height)
+    stats = FeatureStats.fit([train])
+    moved = np.array([[0.5, 97.0, 0.0], [1e3, 95.0, -1e3]])
+    z = encoder_input(stats, moved)
+    assert z.dtype == np.float32
+    assert z[0, 1] == 0.0  # 2 cm would be 2e4 std at the 1e-4 floor
+    assert z[1, 0] == MAX_ABS_Z and z[1, 2] == -MAX_ABS_Z
+    assert z[0, 0] == pytest.approx(stats.normalize(moved)[0, 0], rel=1e-5)

@@ -11,6 +11,7 @@ from eval_fakes import (
     FakeSynth,
     bag_of_words,
     click_wav,
+    naive_adapter_dir,
     stop_motion,
     timed_words,
 )
@@ -59,9 +60,10 @@ def test_items_cut_into_sentence_segments(items):
 
 def test_table_two_structure_and_the_ablations_order(items, scorers, tmp_path):
     fake = FakeSynth({it.audio.name: it.beats for it in items}, SECONDS)
+    adapter = naive_adapter_dir(tmp_path / "naive")
     result = evaluate_synth(items=items, runs=3, seed=5, out_dir=tmp_path / "report",
                             synthesize=fake, options_factory=FakeOptions, scorers=scorers,
-                            progress=False)
+                            naive_adapter=adapter, progress=False)
     table = result["table"]
     assert list(table) == ["ground_truth", "ours", "ours_no_semantic", "ours_naive_indexer"]
     assert table["ground_truth"]["fgd"] is None  # the reference itself: the paper's "-"
@@ -79,6 +81,9 @@ def test_table_two_structure_and_the_ablations_order(items, scorers, tmp_path):
     assert len(fake.calls) == 3 * 3 * len(items)
     assert sorted({o.seed for _, o in fake.calls}) == [5, 6, 7]
     assert {o.semantic for _, o in fake.calls} == {True, False}
+    adapters = {o.id_scheme: o.retriever_adapter for _, o in fake.calls}
+    assert adapters == {"semantic": None, "naive": str(adapter)}
+    assert result["omitted"] == {} and result["naive_adapter"] == str(adapter)
     json.dumps(result)
 
     report = (tmp_path / "report" / "report.md").read_text()
@@ -88,6 +93,30 @@ def test_table_two_structure_and_the_ablations_order(items, scorers, tmp_path):
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
     saved = json.loads((tmp_path / "report" / "results.json").read_text())
     assert saved["table"]["ours"]["beat_align"]["mean"] == pytest.approx(ba["ours"])
+
+
+def test_without_a_naive_adapter_the_naive_row_is_left_out_with_a_note(items, scorers,
+                                                                       tmp_path):
+    fake = FakeSynth({it.audio.name: it.beats for it in items}, SECONDS)
+    result = evaluate_synth(items=items, runs=2, out_dir=tmp_path / "report", synthesize=fake,
+                            options_factory=FakeOptions, scorers=scorers, progress=False)
+    assert list(result["table"]) == ["ground_truth", "ours", "ours_no_semantic"]
+    assert "ours_naive_indexer" not in result["per_run"]
+    assert "--naive-adapter" in result["omitted"]["ours_naive_indexer"]
+    assert len(fake.calls) == 2 * 2 * len(items)  # never synthesised, not copied from ours
+    assert all(o.id_scheme == "semantic" for _, o in fake.calls)
+    report = (tmp_path / "report" / "report.md").read_text()
+    assert "| Ours (w/ naive indexer) |" not in report
+    assert "**Ours (w/ naive indexer): not in the table.**" in report
+    saved = json.loads((tmp_path / "report" / "results.json").read_text())
+    assert set(saved["omitted"]) == {"ours_naive_indexer"}
+
+
+def test_an_adapter_of_the_semantic_scheme_is_refused_for_the_naive_row(items, tmp_path):
+    adapter = naive_adapter_dir(tmp_path / "semantic", scheme="semantic")
+    with pytest.raises(SemgestError, match="'semantic' scheme"):
+        evaluate_synth(items=items, runs=1, out_dir=None, synthesize=print,
+                       options_factory=FakeOptions, scorers=Scorers(), naive_adapter=adapter)
 
 
 def test_fgd_ranks_motion_far_from_the_ground_truth_worse(items, scorers):
@@ -131,3 +160,42 @@ def test_beat2_clip_is_a_test_item_with_ground_truth(beat2_dir):
     assert item.motion.skeleton.names == default_skeleton().names
     assert item.words.has_times and len(item.sentence_spans()) >= 2
     assert len(item.audio_beat_times()) > 10
+
+
+def test_cli_passes_the_naive_adapter_and_says_when_the_row_is_left_out(monkeypatch, capsys,
+                                                                        tmp_path):
+    from semgest import cli
+    from semgest.eval import synth_eval
+
+    seen = []
+
+    def fake_evaluate(data, **kwargs):
+        seen.append(kwargs)
+        why = {} if kwargs["naive_adapter"] else {"ours_naive_indexer": "no adapter given"}
+        return {"omitted": why}
+
+    monkeypatch.setattr(synth_eval, "evaluate_synth", fake_evaluate)
+    base = ["eval", "synth", "--data", "corpus:test", "-o", str(tmp_path)]
+    assert cli.main([*base, "--naive-adapter", str(tmp_path / "naive")]) == 0
+    assert seen[-1]["naive_adapter"] == tmp_path / "naive"
+    assert "left out" not in capsys.readouterr().err
+    assert cli.main(base) == 0
+    assert seen[-1]["naive_adapter"] is None
+    assert "naive-indexer row is left out: no adapter given" in capsys.readouterr().err
+
+
+def test_encoder_description_flags_third_party_training_data(tmp_path):
+    from semgest.eval.report import encoder_note
+    from semgest.eval.synth_eval import describe_encoder
+
+    for name, data in (("own", "library,synthetic:runs/synthetic-demo"),
+                       ("seg", "library,seg:/data/seg")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "config.json").write_text(json.dumps({"data": data, "step": 7}))
+    own, seg = describe_encoder(tmp_path / "own"), describe_encoder(tmp_path / "seg")
+    assert not own["third_party_data"] and seg["third_party_data"]
+    assert not own["packaged"] and own["step"] == 7
+    assert "research use only" in encoder_note("SC", seg)
+    assert "research" not in encoder_note("FGD", own) and "synthetic-demo" in encoder_note(
+        "FGD", own)
+    assert describe_encoder(None) is None and "none" in encoder_note("SC", None)

@@ -1,5 +1,7 @@
 """What the FGD and SC motion encoders share: a network with its skeleton and feature
-normalisation, saved as safetensors + JSON, and motion turned into its input features."""
+normalisation, saved as safetensors + JSON, and motion turned into its input features
+(features that never moved in the training data held still, the rest clipped to
+``MAX_ABS_Z`` standard deviations, so that motion of another corpus stays in range)."""
 
 from __future__ import annotations
 
@@ -19,6 +21,13 @@ from semgest.motion.skeleton import Skeleton
 
 WEIGHTS_FILE = "model.safetensors"
 STATS_FILE = "feature_stats.safetensors"
+# A feature whose training std is below this never moved in the encoder's data (legs and
+# root height in our own data): it is held at the training mean, since the normalisation's
+# 1e-4 floor would blow any movement of it up ~10^4-fold and swamp every other feature.
+FROZEN_STD = 1e-3
+# Normalised features are clipped here: our data reaches it once in ~3000 values, while
+# motion from another corpus (BEAT2) exceeds it often, far outside what the encoder knows.
+MAX_ABS_Z = 10.0
 
 
 class MotionEncoder:
@@ -78,4 +87,12 @@ class MotionEncoder:
         if motion.num_frames == 0:
             raise SemgestError(f"a motion without frames cannot go into the {self.KIND}")
         feats = motion_to_features(resampled(motion, self.config.fps))[0]
-        return self.stats.normalize(feats).astype(np.float32)
+        return encoder_input(self.stats, feats)
+
+
+def encoder_input(stats: FeatureStats, feats: np.ndarray) -> np.ndarray:
+    """Raw ``[T, F]`` features normalised, frozen dimensions zeroed, clipped (float32): what
+    the encoders read, in training and in scoring alike."""
+    z = stats.normalize(feats)
+    z[:, stats.std < FROZEN_STD] = 0.0
+    return np.clip(z, -MAX_ABS_Z, MAX_ABS_Z).astype(np.float32)

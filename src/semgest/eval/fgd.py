@@ -34,7 +34,7 @@ from torch.nn import functional as F
 from semgest.config_io import DictConfig, preset_with_overrides
 from semgest.errors import SemgestError
 from semgest.eval.data import iter_clips, resampled
-from semgest.eval.encoder import MotionEncoder
+from semgest.eval.encoder import MotionEncoder, encoder_input
 from semgest.io_utils import atomic_path, write_text_atomic
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.motion import Motion
@@ -270,7 +270,7 @@ def train_fgd_encoder(spec: str, out_dir: str | Path, preset: str = "demo", *,
     stats = FeatureStats.fit([clips[n] for n in split["train"]])
     encoder = FGDEncoder(cfg, skeleton, stats)
     model = encoder.model
-    norm = {n: stats.normalize(f).astype(np.float32) for n, f in clips.items()}
+    norm = {n: encoder_input(stats, f) for n, f in clips.items()}
     sampler = WindowSampler([norm[n] for n in split["train"]],
                             round(tcfg.window_seconds * cfg.fps), tcfg.seed)
     dev = [norm[n] for n in split["dev"]]

@@ -53,6 +53,24 @@ def markdown_table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def encoder_note(kind: str, info: dict[str, Any] | None) -> str:
+    """``FGD encoder: `path` (packaged; trained on `data`, step N)``, or none given."""
+    if info is None:
+        return f"{kind} encoder: none (`-` in its column)"
+    where = "packaged, " if info.get("packaged") else ""
+    step = f", step {info['step']}" if info.get("step") is not None else ""
+    licence = (" **Trained on third-party data: research use only.**"
+               if info.get("third_party_data") else "")
+    return f"{kind} encoder: `{info['path']}` ({where}trained on `{info['data']}`{step}).{licence}"
+
+
+def omitted_notes(result: dict[str, Any]) -> list[str]:
+    from semgest.eval.synth_eval import SYSTEM_LABELS
+
+    return [f"- **{SYSTEM_LABELS.get(system, system)}: not in the table.** {why}."
+            for system, why in (result.get("omitted") or {}).items()]
+
+
 def plot_metrics(result: dict[str, Any], path: Path) -> Path:
     plt = _pyplot()
     systems = list(result["table"])
@@ -110,6 +128,7 @@ def write_report(result: dict[str, Any], out_dir: str | Path, *, example_item=No
     if example_item is not None and example_motions:
         plot_beats(example_item, example_motions, out / "beats.png")
         images.append("![beats](beats.png)")
+    encoders = result.get("encoders") or {}
     fgd_note = (f"FGD's real side: {result['fgd_real_side']}." if result.get("fgd_real_side")
                 else "FGD: no real motion to compare against (no ground truth, no reference).")
     text = "\n".join([
@@ -118,8 +137,12 @@ def write_report(result: dict[str, Any], out_dir: str | Path, *, example_item=No
         f"sentence segments; {result['runs']} runs (seeds {result['seed']}.."
         f"{result['seed'] + result['runs'] - 1}), mean ± std over runs.", "",
         markdown_table(result), "",
-        f"- {fgd_note} FGD encoder: `{result.get('fgd_encoder')}`; SC encoder: "
-        f"`{result.get('sc_encoder')}` (`-` where none was given).",
+        *omitted_notes(result),
+        f"- {fgd_note}",
+        f"- {encoder_note('FGD', encoders.get('fgd'))}",
+        f"- {encoder_note('SC', encoders.get('sc'))}",
+        *([f"- Naive-indexer retriever adapter: `{result['naive_adapter']}`."]
+          if result.get("naive_adapter") else []),
         f"- BeatAlign: BEAT's definition, sigma = {result['beat_align_sigma_s']} s, motion "
         "beats = minima of mean upper-body joint speed; audio beats from "
         "`semgest.audio.beats`.",

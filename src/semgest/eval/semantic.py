@@ -54,7 +54,7 @@ from semgest.eval.data import (
     mirror_motion,
     resampled,
 )
-from semgest.eval.encoder import MotionEncoder
+from semgest.eval.encoder import MotionEncoder, encoder_input
 from semgest.io_utils import write_text_atomic
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.motion import Motion
@@ -364,8 +364,8 @@ class PairSampler:
         if len(self.gestures) < 2:
             raise SemgestError("need at least two gestures with texts to train the SC encoder")
         self.clips = clips
-        self.normed = {i: stats.normalize(clips[i].feats).astype(np.float32) for i in indices}
-        self.mirrored = {i: stats.normalize(clips[i].mirrored).astype(np.float32)
+        self.normed = {i: encoder_input(stats, clips[i].feats) for i in indices}
+        self.mirrored = {i: encoder_input(stats, clips[i].mirrored)
                          for i in indices if clips[i].mirrored is not None}
         self.text_vectors = text_vectors
 
@@ -396,7 +396,7 @@ class PairSampler:
 
 # -- evaluation of the encoder itself ------------------------------------------------------
 def stroke_window(clip: GestureClip, stats: FeatureStats, cfg: SCConfig) -> np.ndarray:
-    return crop_or_hold(stats.normalize(clip.feats).astype(np.float32), clip.start,
+    return crop_or_hold(encoder_input(stats, clip.feats), clip.start,
                         cfg.segment_frames)
 
 

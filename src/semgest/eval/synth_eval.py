@@ -1,9 +1,14 @@
 """``semgest eval synth``: the structure of the paper's Table 2 on a test set.
 
 Rows: ground truth (where the data has motion), ours, ours without semantic alignment,
-ours with the naive (numbered) indexer. Columns: FGD (lower is better), SC, BeatAlign,
-L1 diversity (and, in the JSON, jerk / acceleration), each the mean and standard deviation
-over ``runs`` syntheses with seeds ``seed .. seed + runs - 1`` (the paper: 10 runs).
+ours with the naive (numbered) indexer. The naive row needs its own retriever adapter,
+trained with ``semgest train retriever --scheme naive`` (``naive_adapter``): a fine-tuned
+adapter carries the identifier scheme it was trained with, so the model folder's adapter
+would only repeat "ours". Without one the row is left out, with a note saying so.
+
+Columns: FGD (lower is better), SC, BeatAlign, L1 diversity (and, in the JSON, jerk /
+acceleration), each the mean and standard deviation over ``runs`` syntheses with seeds
+``seed .. seed + runs - 1`` (the paper: 10 runs).
 
 Test items come from a data spec:
 
@@ -18,6 +23,10 @@ split_sentences` of the timed words), BeatAlign on each item's whole motion agai
 audio beats, L1 diversity over all segments of a run. FGD's real side is the ground truth's
 segments, or, for data without motion, the clips of ``reference`` (a source spec of
 :mod:`semgest.eval.data`, e.g. ``library``); FGD is ``null`` when there is neither.
+
+FGD and SC use the encoders packaged in ``semgest/eval/data/{fgd,sc}`` (trained on our own
+data only: the default library, the synthetic corpus, the annotated sentences) unless
+others are given; the results and the report name the encoders and their training data.
 
 The synthesis function is injectable (``synthesize=``), so that the evaluation runs with any
 callable of :func:`semgest.pipeline.synthesize`'s signature.
@@ -52,6 +61,7 @@ SYSTEM_LABELS = {
     "ours_no_semantic": "Ours (w/o semantic alignment)",
     "ours_naive_indexer": "Ours (w/ naive indexer)",
 }
+NAIVE_SYSTEM = "ours_naive_indexer"
 METRICS = ("fgd", "sc", "beat_align", "l1_diversity")
 EXTRA_METRICS = ("acceleration_mean", "jerk_mean", "gestures_per_item")
 
@@ -155,7 +165,72 @@ def corpus_items(split: str, max_items: int | None, work_dir: str | Path | None,
     return items
 
 
+# -- systems ------------------------------------------------------------------------------
+def naive_adapter_scheme(adapter: str | Path) -> str:
+    """The identifier scheme a retriever adapter folder was trained with."""
+    from semgest.retrieval.finetune import read_adapter_state
+
+    return str(read_adapter_state(adapter).get("config", {}).get("scheme", "semantic"))
+
+
+def plan_systems(systems: Sequence[str], naive_adapter: str | Path | None
+                 ) -> tuple[list[str], dict[str, str]]:
+    """The systems to run and ``{system: why it is left out}``.
+
+    The naive row runs only with a naive-scheme adapter: with the model folder's adapter it
+    would silently copy "ours" (the adapter, not ``id_scheme``, decides the identifiers)."""
+    unknown = [s for s in systems if s not in SYSTEMS]
+    if unknown:
+        raise SemgestError(f"unknown systems {unknown}; known: {', '.join(SYSTEMS)}")
+    if NAIVE_SYSTEM not in systems:
+        return list(systems), {}
+    if naive_adapter is None:
+        why = ("no naive-scheme retriever adapter was given (--naive-adapter DIR, "
+               "from `semgest train retriever --scheme naive`); the fine-tuned adapter "
+               "brings its own identifier scheme, so this row would only repeat Ours")
+        return [s for s in systems if s != NAIVE_SYSTEM], {NAIVE_SYSTEM: why}
+    scheme = naive_adapter_scheme(naive_adapter)
+    if scheme != "naive":
+        raise SemgestError(f"the naive-indexer adapter was trained with the {scheme!r} "
+                           "scheme, not 'naive'", naive_adapter)
+    return list(systems), {}
+
+
+def system_options(system: str, naive_adapter: str | Path | None) -> dict[str, Any]:
+    """The pipeline options that make ``system`` (before the user's overrides)."""
+    options = dict(SYSTEMS[system])
+    if system == NAIVE_SYSTEM:
+        options["retriever_adapter"] = str(naive_adapter)
+    return options
+
+
 # -- scoring ------------------------------------------------------------------------------
+PACKAGED_ENCODERS = Path(__file__).resolve().parent / "data"
+THIRD_PARTY_READERS = ("seg", "beat", "beat2", "zeggs", "smplx")
+
+
+def packaged_encoder(kind: str) -> Path | None:
+    """The packaged own-data encoder folder for ``kind`` (``fgd`` / ``sc``), if shipped."""
+    folder = PACKAGED_ENCODERS / kind
+    return folder if (folder / "config.json").is_file() else None
+
+
+def describe_encoder(path: str | Path | None) -> dict[str, Any] | None:
+    """Where an encoder is and what it was trained on (from its ``config.json``)."""
+    if path is None:
+        return None
+    folder = Path(path).resolve()
+    try:
+        meta = json.loads((folder / "config.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        meta = {}
+    data = str(meta.get("data", "unknown"))
+    readers = {part.strip().partition(":")[0] for part in data.split(",")}
+    return {"path": str(path), "packaged": folder.parent == PACKAGED_ENCODERS,
+            "data": data, "step": meta.get("step"),
+            "third_party_data": bool(readers & set(THIRD_PARTY_READERS))}
+
+
 @dataclass
 class Scorers:
     fgd_encoder: Any | None = None  # FGDEncoder
@@ -241,9 +316,14 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
                    options_factory: Callable[..., Any] | None = None,
                    scorers: Scorers | None = None, sigma: float = 0.3,
                    option_overrides: dict[str, Any] | None = None,
+                   naive_adapter: str | Path | None = None,
                    progress: bool = True) -> dict[str, Any]:
     """Run the Table 2 evaluation; write ``results.json``, ``report.md`` and PNG plots into
     ``out_dir`` (unless ``None``) and return the results (what ``--json`` prints).
+
+    ``naive_adapter``: the naive-scheme retriever adapter of the naive-indexer row (left
+    out, with a note in ``omitted``, when ``None``). Without ``scorers``, FGD and SC use
+    ``fgd_encoder`` / ``sc_encoder`` or else the packaged own-data encoders.
 
     ``synthesize(audio, *, words=..., models=..., library=..., options=...)`` defaults to
     :func:`semgest.pipeline.synthesize`, ``options_factory(**kwargs)`` to its
@@ -252,9 +332,7 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
     """
     from tqdm import tqdm
 
-    unknown = [s for s in systems if s not in SYSTEMS]
-    if unknown:
-        raise SemgestError(f"unknown systems {unknown}; known: {', '.join(SYSTEMS)}")
+    systems, omitted = plan_systems(systems, naive_adapter)
     if runs < 1:
         raise SemgestError(f"runs must be at least 1, got {runs}")
     if items is None:
@@ -270,7 +348,10 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
         options_factory = options_factory or pipeline.SynthOptions
         if models is None:
             models = pipeline.load_models(model_dir, library=library)
-    scorers = scorers or load_scorers(fgd_encoder, sc_encoder, reference)
+    if scorers is None:
+        fgd_encoder = fgd_encoder or packaged_encoder("fgd")
+        sc_encoder = sc_encoder or packaged_encoder("sc")
+        scorers = load_scorers(fgd_encoder, sc_encoder, reference)
 
     has_gt = all(it.motion is not None for it in items)
     real_segments = None
@@ -295,8 +376,8 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
         for r in range(runs):
             motions, gestures = [], []
             for item in items:
-                options = options_factory(**{**SYSTEMS[system], **(option_overrides or {})},
-                                          seed=seed + r)
+                options = options_factory(**{**system_options(system, naive_adapter),
+                                             **(option_overrides or {})}, seed=seed + r)
                 result = synthesize(item.audio, words=item.words, models=models,
                                     library=library, options=options)
                 motions.append(result.motion)
@@ -310,12 +391,15 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
         table[system] = summarise(per_run[system])
     bar.close()
     result = {
-        "data": data, "items": len(items), "runs": runs, "seed": seed,
+        "data": data, "items": len(items), "max_items": max_items, "runs": runs, "seed": seed,
         "segments": sum(len(it.sentence_spans()) for it in items),
         "ground_truth": has_gt, "fgd_real_side": ("ground truth" if has_gt else
                                                   (reference if real_segments else None)),
         "fgd_encoder": str(fgd_encoder) if fgd_encoder else None,
         "sc_encoder": str(sc_encoder) if sc_encoder else None,
+        "encoders": {"fgd": describe_encoder(fgd_encoder), "sc": describe_encoder(sc_encoder)},
+        "naive_adapter": str(naive_adapter) if naive_adapter else None,
+        "omitted": omitted,
         "beat_align_sigma_s": sigma, "option_overrides": option_overrides or {},
         "table": table, "per_run": per_run,
     }

@@ -1,21 +1,25 @@
 """Forced-alignment accuracy: real BEAT2 speech, and the TTS's own speech.
 
+Old and new reference voice side by side, in one run: ``old`` speaks the reference with
+piper (``engine="piper"``, the default until issue 3), ``new`` with espeak-ng's library
+(``engine="auto"``); ``--engines`` picks others (``espeak`` is the library too when it
+loads).
+
 1. For each BEAT2 clip, the words of its TextGrid (ground truth) are aligned to its wav
    as plain text; the error is |predicted start - true start| per word. The baseline
    spreads the words evenly from the first true word start to the last true word end.
-   Old and new code side by side on the same synthetic reference (synthesised once per
-   clip): ``old`` warps with ``librosa.sequence.dtw``, ``new`` with the GIL-free kernel
-   (path and null model on two threads); both must give the same errors.
-2. A TTS sample: its words.json (exact, from the synthesiser) against re-aligning its own
-   wav, once at the voice's normal speed and once slowed by 25 %; the sample is left in
-   ``--out`` for listening.
+2. A TTS sample (piper, as ``semgest tts`` writes it): its words.json (exact, from the
+   synthesiser) against re-aligning its own wav with each reference, once at the voice's
+   normal speed and once slowed by 25 %; the samples are left in ``--out`` for listening.
 
-    python benchmarks/align_beat2.py [--data ../shared/data/beat2] [--out DIR] [--engine E]
+    python benchmarks/align_beat2.py [--data ../shared/data/beat2] [--out DIR]
+        [--engines old=piper,new=auto]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 import warnings
 from pathlib import Path
@@ -25,7 +29,7 @@ import numpy as np
 from semgest.audio import align as align_mod
 from semgest.audio.align import align
 from semgest.audio.transcript import Words, read_transcript
-from semgest.audio.tts import pick_engine, synthesize, words_json_path
+from semgest.audio.tts import synthesize, words_json_path
 
 TTS_TEXT = (
     "When I was a kid, my grandfather took me fishing every summer. We would wake up "
@@ -47,76 +51,73 @@ def summary(errors_ms: np.ndarray) -> str:
     return f"median {np.median(errors_ms):6.1f} ms   p90 {np.percentile(errors_ms, 90):6.1f} ms"
 
 
-def beat2_report(data: Path, engine: str) -> None:
+def aligned_starts(wav: Path, words: Words, engine: str):
+    """Word starts, the result, and (wall, cpu) seconds of aligning ``words`` to ``wav``."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    with warnings.catch_warnings(record=True):
+        warnings.simplefilter("always")
+        result = align(wav, Words.from_text(words.text), engine=engine)
+    took = time.perf_counter() - t0, time.process_time() - c0
+    return np.array([w.start for w in result.words]), result, took
+
+
+def beat2_report(data: Path, engines: dict[str, str]) -> None:
     grids = sorted(data.glob("*.TextGrid"))
     if not grids:
         print(f"BEAT2: no TextGrids in {data}, skipped")
         return
-    ours: dict[str, list] = {"old": [], "new": []}
+    ours: dict[str, list] = {name: [] for name in engines}
     base = []
     for grid in grids:
-        wav = grid.with_suffix(".wav")
         truth = read_transcript(grid)
         true_start = np.array([w.start for w in truth])
-        t0, c0 = time.perf_counter(), time.process_time()
-        reference = align_mod._synthetic_reference(Words.from_text(truth.text), engine)
-        synth_took = time.perf_counter() - t0, time.process_time() - c0
-        real_reference = align_mod._synthetic_reference
-        align_mod._synthetic_reference = lambda words, engine, ref=reference: ref
-        try:
-            lines = []
-            for name, block_path in (("old", align_mod._block_path_librosa),
-                                     ("new", align_mod._block_path)):
-                saved, align_mod._block_path = align_mod._block_path, block_path
-                t0, c0 = time.perf_counter(), time.process_time()
-                try:
-                    with warnings.catch_warnings(record=True):
-                        warnings.simplefilter("always")
-                        result = align(wav, Words.from_text(truth.text), engine=engine)
-                finally:
-                    align_mod._block_path = saved
-                took = time.perf_counter() - t0, time.process_time() - c0
-                err = 1000 * np.abs(np.array([w.start for w in result.words]) - true_start)
-                ours[name].append(err)
-                lines.append(f"    alignment {name}  {summary(err)}   confidence "
-                             f"{result.confidence:.2f}   rest wall {took[0]:4.1f} s "
-                             f"cpu {took[1]:4.1f} s")
-        finally:
-            align_mod._synthetic_reference = real_reference
+        print(f"{grid.stem}  {len(truth):3d} words")
+        for name, engine in engines.items():
+            starts, result, took = aligned_starts(grid.with_suffix(".wav"), truth, engine)
+            err = 1000 * np.abs(starts - true_start)
+            ours[name].append(err)
+            print(f"    alignment {name} ({engine:5s}) {summary(err)}   confidence "
+                  f"{result.confidence:.2f}   wall {took[0]:4.1f} s cpu {took[1]:4.1f} s   "
+                  f"(against {result.reference})")
         err_base = 1000 * np.abs(uniform_baseline(truth) - true_start)
         base.append(err_base)
-        print(f"{grid.stem}  {len(truth):3d} words  synthesis wall {synth_took[0]:4.1f} s "
-              f"cpu {synth_took[1]:4.1f} s (shared by old and new)")
-        print("\n".join(lines))
-        print(f"    uniform        {summary(err_base)}")
+        print(f"    uniform                {summary(err_base)}")
     print(f"overall ({sum(len(e) for e in base)} words)")
-    for name in ("old", "new"):
-        print(f"    alignment {name}  {summary(np.concatenate(ours[name]))}")
-    print(f"    uniform        {summary(np.concatenate(base))}")
+    for name, engine in engines.items():
+        print(f"    alignment {name} ({engine:5s}) {summary(np.concatenate(ours[name]))}")
+    print(f"    uniform                {summary(np.concatenate(base))}")
 
 
-def tts_report(out: Path, engine: str) -> None:
+def tts_report(out: Path, engines: dict[str, str]) -> None:
     for label, scale in (("normal speed", 1.0), ("slowed 25 %", 1.25)):
         wav = out / f"tts_sample_{scale:g}.wav"
-        truth = synthesize(TTS_TEXT, wav, engine=engine, length_scale=scale)
+        truth = synthesize(TTS_TEXT, wav, length_scale=scale)
         truth.save_json(words_json_path(wav))
-        result = align(wav, TTS_TEXT, engine=engine)
-        err = 1000 * np.abs([p.start - t.start for p, t in zip(result.words, truth, strict=True)])
-        print(f"TTS sample, {label}: words.json vs re-alignment of its wav, {len(err)} words: "
-              f"{summary(err)}   confidence {result.confidence:.2f}   ({wav})")
+        for name, engine in engines.items():
+            result = align(wav, TTS_TEXT, engine=engine)
+            err = 1000 * np.abs([p.start - t.start
+                                 for p, t in zip(result.words, truth, strict=True)])
+            print(f"TTS sample, {label}, reference {name} ({engine}): words.json vs "
+                  f"re-alignment, {len(err)} words: {summary(err)}   confidence "
+                  f"{result.confidence:.2f}   (against {result.reference}; {wav})")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=DEFAULT_DATA)
     parser.add_argument("--out", type=Path, default=Path("/tmp/semgest_tts_sample"))
-    parser.add_argument("--engine", default="auto", help="TTS for the reference: auto, "
-                        "piper, espeak (the fallback)")
+    parser.add_argument("--engines", default="old=piper,new=auto",
+                        help="NAME=ENGINE,...: the reference voices to compare (auto, piper, "
+                        "espeak)")
     args = parser.parse_args()
-    print(f"reference voice: {pick_engine(args.engine)}")
-    beat2_report(args.data, args.engine)
+    engines = dict(item.split("=") for item in args.engines.split(","))
+    for name, engine in engines.items():
+        print(f"reference {name}: {engine} -> {align_mod._reference(engine).engine}")
+    print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    beat2_report(args.data, engines)
     args.out.mkdir(parents=True, exist_ok=True)
-    tts_report(args.out, args.engine)
+    tts_report(args.out, engines)
+    print(f"load average at the end {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":

@@ -5,13 +5,14 @@ Old and new side by side, in one run, so that machine load hits both alike:
 * features: ``old`` is the plain librosa computation (mel and constant-Q filter bases
   rebuilt on every call, ``features._frame_features_reference``), ``new`` the cached
   bases (``features._frame_features``); the two must give the same values.
-* alignment: ``old`` warps with ``librosa.sequence.dtw`` (``align._block_path_librosa``,
-  which holds the GIL, so the path and its null model run one after the other), ``new``
-  with the GIL-free DTW kernel, path and null model on two threads. Same word times.
+* alignment: ``old`` speaks the reference with piper (``engine="piper"``, the default
+  until issue 3), ``new`` with espeak-ng's library (``engine="auto"``). Both warp with
+  the GIL-free DTW kernel; their word times differ a little (accuracy:
+  ``benchmarks/align_beat2.py``).
 * beats: unchanged, one row.
 
 *First call* is a fresh interpreter doing one call (importing and loading what it needs
-lazily: librosa, scipy.signal, numba's cached code, the piper voice); *steady state* is
+lazily: librosa, scipy.signal, numba's cached code, the voice); *steady state* is
 the same call repeated in one process after a warm-up. Each figure is the median of
 ``--repeats`` runs (old and new alternating), wall clock and process CPU time (all
 threads). On a machine shared with other work the wall clock is what the scheduler
@@ -30,6 +31,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -49,21 +51,23 @@ TASKS = ("features", "beats", "align")
 
 @contextlib.contextmanager
 def variant(name: str) -> Iterator[None]:
-    """Run the ``old`` or ``new`` code path inside the block."""
-    from semgest.audio import align as align_mod
+    """Run the ``old`` or ``new`` features inside the block (alignment: see
+    :data:`ALIGN_ENGINE`)."""
     from semgest.audio import features as feat_mod
 
-    saved = feat_mod._frame_features, align_mod._block_path
+    saved = feat_mod._frame_features
     if name == "old":
         feat_mod._frame_features = feat_mod._frame_features_reference
-        align_mod._block_path = align_mod._block_path_librosa
     try:
         yield
     finally:
-        feat_mod._frame_features, align_mod._block_path = saved
+        feat_mod._frame_features = saved
 
 
-def task_fn(task: str, wav: Path, text: str) -> Callable[[], object]:
+ALIGN_ENGINE = {"old": "piper", "new": "auto"}  # the reference voice of each variant
+
+
+def task_fn(task: str, wav: Path, text: str, name: str = "new") -> Callable[[], object]:
     if task == "features":
         from semgest.audio.features import audio_features
         return lambda: audio_features(wav)
@@ -71,7 +75,7 @@ def task_fn(task: str, wav: Path, text: str) -> Callable[[], object]:
         from semgest.audio.beats import audio_beats
         return lambda: audio_beats(wav)
     from semgest.audio.align import align
-    return lambda: align(wav, text)
+    return lambda: align(wav, text, engine=ALIGN_ENGINE[name])
 
 
 def measure(fn: Callable[[], object]) -> tuple[float, float]:
@@ -84,7 +88,7 @@ def child(task: str, name: str, wav: Path, text_file: Path) -> None:
     """One first call in this fresh interpreter; prints its (wall, cpu) as JSON."""
     warnings.simplefilter("ignore")
     w0, c0 = time.perf_counter(), time.process_time()
-    fn = task_fn(task, wav, text_file.read_text(encoding="utf-8"))
+    fn = task_fn(task, wav, text_file.read_text(encoding="utf-8"), name)
     with variant(name):
         imports = (time.perf_counter() - w0, time.process_time() - c0)
         call = measure(fn)
@@ -104,15 +108,15 @@ def first_calls(task: str, names: list[str], wav: Path, text_file: Path, repeats
 
 def steady(task: str, names: list[str], wav: Path, text: str, repeats: int
            ) -> dict[str, tuple[float, float]]:
-    fn = task_fn(task, wav, text)
+    fns = {name: task_fn(task, wav, text, name) for name in names}
     for name in names:
         with variant(name):
-            fn()  # warm-up
+            fns[name]()  # warm-up
     runs: dict[str, list] = {n: [] for n in names}
     for _ in range(repeats):
         for name in names:
             with variant(name):
-                runs[name].append(measure(fn))
+                runs[name].append(measure(fns[name]))
     return {n: tuple(np.median(np.array(r), axis=0)) for n, r in runs.items()}
 
 
@@ -144,7 +148,7 @@ def sixty_seconds_of_speech(data: Path, tmp: Path) -> tuple[Path, str]:
     return wav, Words([w for w in words if w.end <= SECONDS]).text
 
 
-def synthesis_share(wav: Path, text: str) -> tuple[float, float]:
+def synthesis_share(wav: Path, text: str, engine: str) -> tuple[float, float]:
     """(wall, cpu) seconds of one alignment spent synthesising the reference speech."""
     from semgest.audio import align as align_mod
 
@@ -159,7 +163,7 @@ def synthesis_share(wav: Path, text: str) -> tuple[float, float]:
 
     align_mod._synthetic_reference = timed_reference
     try:
-        align_mod.align(wav, text)
+        align_mod.align(wav, text, engine=engine)
     finally:
         align_mod._synthetic_reference = real
     return spent[0]
@@ -170,12 +174,15 @@ def same_results(wav: Path, text: str) -> str:
     from semgest.audio.features import audio_features
 
     with variant("old"):
-        f_old, a_old = audio_features(wav), align(wav, text)
+        f_old, a_old = audio_features(wav), align(wav, text, engine=ALIGN_ENGINE["old"])
     with variant("new"):
-        f_new, a_new = audio_features(wav), align(wav, text)
+        f_new, a_new = audio_features(wav), align(wav, text, engine=ALIGN_ENGINE["new"])
+    moved = 1000 * np.abs([a.start - b.start for a, b in zip(a_new.words, a_old.words,
+                                                             strict=True)])
     return (f"features max |new - old| = {np.abs(f_new - f_old).max():.3g}; alignment word "
-            f"times {'identical' if a_new.words == a_old.words else 'DIFFER'}, confidence "
-            f"{a_old.confidence:.4f} -> {a_new.confidence:.4f}")
+            f"starts new vs old: median {np.median(moved):.0f} ms, p90 "
+            f"{np.percentile(moved, 90):.0f} ms apart; confidence {a_old.confidence:.2f} -> "
+            f"{a_new.confidence:.2f}")
 
 
 def long_file_memory(tmp: Path, minutes: float = 20.0) -> tuple[float, float, int]:
@@ -209,6 +216,8 @@ def main() -> None:
     parser.add_argument("--skip-long", action="store_true", help="skip the 20-minute file")
     args = parser.parse_args()
     warnings.simplefilter("ignore")
+    print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
+          f"on {os.cpu_count()} cores")
     tasks = args.tasks.split(",")
     with tempfile.TemporaryDirectory() as tmp_dir:
         tmp = Path(tmp_dir)
@@ -226,15 +235,16 @@ def main() -> None:
             report(task, labels[task][0] + (" (unchanged)" if task == "beats" else ""),
                    first, warm, labels[task][1])
         if "align" in tasks:
-            wall, cpu = synthesis_share(wav, text)
-            print(f"{'  of which synthesis':24s} new  wall {wall:6.2f} cpu {cpu:6.2f} "
-                  "(the same code in old and new)")
+            for name, engine in ALIGN_ENGINE.items():
+                wall, cpu = synthesis_share(wav, text, engine)
+                print(f"{'  of which synthesis':24s} {name:3s}  wall {wall:6.2f} cpu {cpu:6.2f}")
         if {"features", "align"} <= set(tasks):
             print(same_results(wav, text))
         if not args.skip_long:
             took, peak_mb, rows = long_file_memory(tmp)
             print(f"audio_features, 20-minute file: {took:.1f} s, {rows} rows, "
                   f"peak traced memory {peak_mb:.0f} MB (one 60 s chunk + margins + output)")
+    print(f"load average at the end {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":

@@ -201,7 +201,7 @@ def _align(args: argparse.Namespace) -> None:
 
     with warnings.catch_warnings(record=True):
         warnings.simplefilter("ignore")  # the same messages come back in result.warnings
-        result = align_files(args.audio, args.transcript, args.output)
+        result = align_files(args.audio, args.transcript, args.output, engine=args.engine)
     for message in result.warnings:
         print(f"semgest: warning: {message}", file=sys.stderr)
     if args.output is None:
@@ -222,6 +222,9 @@ def _add_audio_commands(sub) -> None:
     align.add_argument("audio", type=Path, help="speech recording (wav, flac, ogg)")
     align.add_argument("transcript", type=Path, help="plain text, TextGrid, JSON, SRT or VTT")
     align.add_argument("-o", "--output", type=Path, help="words.json (default: stdout)")
+    align.add_argument("--engine", choices=["auto", "piper", "espeak"], default="auto",
+                       help="reference voice: auto = espeak-ng's library (fast), piper if "
+                            "it is missing or the match is poor; piper is the most accurate")
     align.set_defaults(func=_align)
     tts = sub.add_parser("tts", help="synthesise speech, with exact word timings")
     tts.add_argument("text")

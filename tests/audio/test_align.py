@@ -7,10 +7,15 @@ import soundfile as sf
 from semgest.audio import align as align_mod
 from semgest.audio.align import align, align_files, warp
 from semgest.audio.transcript import Words, read_transcript
-from semgest.audio.tts import piper_available, synthesize
+from semgest.audio.tts import espeak_library_available, piper_available, synthesize
 from semgest.errors import SemgestError
 
 needs_piper = pytest.mark.skipif(not piper_available(), reason="piper-tts / joe voice absent")
+needs_espeak_library = pytest.mark.skipif(not espeak_library_available(),
+                                          reason="libespeak-ng absent or failed to load")
+# the reference voices: espeak-ng's library (the default) and piper (the fallback)
+REFERENCES = [pytest.param("auto", marks=needs_espeak_library, id="espeak-lib"),
+              pytest.param("piper", marks=needs_piper, id="piper")]
 
 
 def _stretch(x: np.ndarray, factor: float) -> tuple[np.ndarray, np.ndarray]:
@@ -60,6 +65,20 @@ def test_dtw_kernel_equals_librosa(rows, cols, ties):
     assert mean_cost == ref_cost
 
 
+@pytest.mark.parametrize("n_mfcc", [6, 9])
+def test_frames_equal_librosa(n_mfcc):
+    """The librosa-free features give librosa's values (float32 rounding aside)."""
+    rng = np.random.default_rng(3)
+    t = np.arange(3 * 16000) / 16000
+    bursts = (np.sin(2 * np.pi * 3 * t) > 0.3) * (0.3 * np.sin(2 * np.pi * 220 * t * (1 + t)))
+    y = (bursts + 0.01 * rng.normal(size=len(t))).astype(np.float32)
+    ours, ref = align_mod._frames(y, n_mfcc), align_mod._frames_librosa(y, n_mfcc)
+    assert ours.shape == ref.shape == (2 * n_mfcc - 1, 151)
+    np.testing.assert_allclose(ours[0], ref[0], atol=0.01)  # dB
+    np.testing.assert_allclose(ours[1:], ref[1:], atol=2e-3)
+    assert np.abs(ours[1:]).max() > 1  # not trivially small
+
+
 def test_warp_with_either_dtw_is_the_same(monkeypatch):
     rng = np.random.default_rng(2)
     synth = np.cumsum(rng.normal(size=(500, 6)), axis=0).astype(np.float32)
@@ -80,37 +99,65 @@ def _excerpt(beat2_dir, tmp_path, clip="2_scott_0_2_2", seconds=20.0):
     return wav, Words([w for w in truth if w.end < seconds - 0.2])
 
 
-@needs_piper
-def test_aligns_real_speech(beat2_dir, tmp_path):
+def test_reference_voice_choice(monkeypatch):
+    if espeak_library_available():
+        assert align_mod._reference("auto").engine == "espeak-lib"
+        assert align_mod._reference("espeak").engine == "espeak-lib"
+    monkeypatch.setattr(align_mod, "espeak_library_available", lambda: False)
+    if piper_available():
+        assert align_mod._reference("auto").engine == "piper"
+    assert align_mod._reference("piper").n_mfcc == 9  # piper's matching is unchanged
+    with pytest.raises(SemgestError, match="unknown TTS engine"):
+        align_mod._reference("festival")
+
+
+def test_low_espeak_confidence_falls_back_to_piper(monkeypatch):
+    def fake_align_with(reference, audio_path, words):
+        confidence = 0.1 if reference.engine == "espeak-lib" else 0.9
+        return align_mod.Alignment(words, confidence, [], reference.engine)
+
+    monkeypatch.setattr(align_mod, "espeak_library_available", lambda: True)
+    monkeypatch.setattr(align_mod, "piper_available", lambda: True)
+    monkeypatch.setattr(align_mod, "_align_with", fake_align_with)
+    assert align("x.wav", "hello there").reference == "piper"
+    assert align("x.wav", "hello there", engine="espeak").reference == "espeak-lib"
+    monkeypatch.setattr(align_mod, "piper_available", lambda: False)
+    assert align("x.wav", "hello there").reference == "espeak-lib"
+
+
+@pytest.mark.parametrize("engine", REFERENCES)
+def test_aligns_real_speech(beat2_dir, tmp_path, engine):
     wav, truth = _excerpt(beat2_dir, tmp_path)
-    result = align(wav, Words.from_text(truth.text))
+    result = align(wav, Words.from_text(truth.text), engine=engine)
     err = np.abs([p.start - t.start for p, t in zip(result.words, truth, strict=True)])
     assert np.median(err) < 0.06
     assert np.percentile(err, 90) < 0.25
     assert result.confidence > 0.6 and not result.warnings
+    assert result.reference == ("piper" if engine == "piper" else "espeak-lib")  # no fallback
     # the uniform spread it must beat by far
     assert np.median(err) < 0.25 * np.median(np.abs(
         np.linspace(truth[0].start, truth[-1].end, len(truth), endpoint=False)
         - [t.start for t in truth]))
 
 
-@needs_piper
-def test_wrong_transcript_warns(beat2_dir, tmp_path):
+@pytest.mark.parametrize("engine", REFERENCES)
+def test_wrong_transcript_warns(beat2_dir, tmp_path, engine):
     wav, _ = _excerpt(beat2_dir, tmp_path)
     other = read_transcript(beat2_dir / "2_scott_0_3_3.TextGrid")[60:110]
     with pytest.warns(UserWarning, match="may not match"):
-        result = align(wav, Words.from_text(other.text))
+        result = align(wav, Words.from_text(other.text), engine=engine)
     assert result.confidence < 0.4
 
 
 @needs_piper
-def test_realigning_synthetic_speech(tmp_path):
+@pytest.mark.parametrize("engine", ["auto", "piper"])
+def test_realigning_synthetic_speech(tmp_path, engine):
     text = ("So I went down to the market this morning, and honestly, the prices were "
             "higher than I expected. Still, I bought apples, bread and some cheese.")
     truth = synthesize(text, tmp_path / "s.wav", length_scale=1.25)  # slower than the aligner
     out = tmp_path / "s.aligned.json"
     (tmp_path / "t.txt").write_text(text)
-    result = align_files(tmp_path / "s.wav", tmp_path / "t.txt", out)
+    result = align_files(tmp_path / "s.wav", tmp_path / "t.txt", out, engine=engine)
     err = np.abs([p.start - t.start for p, t in zip(result.words, truth, strict=True)])
     assert np.median(err) < 0.03
     assert [w["word"] for w in json.loads(out.read_text())] == text.split()

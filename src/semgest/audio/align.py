@@ -1,8 +1,12 @@
 """Forced alignment without an acoustic model: speak the transcript, then warp time.
 
 1. The transcript is synthesised with :mod:`semgest.audio.tts`, which knows exactly when
-   each of its words is said.
-2. Both recordings become frames of spectral features (log energy, MFCC 1-8 and their
+   each of its words is said. By default the reference voice is espeak-ng's library,
+   phrase by phrase (~0.2 s of CPU per minute of speech, where piper's neural voice takes
+   ~7 s: the cost of alignment was its synthesis); piper (``engine="piper"``) is the
+   fallback, and was the default until it became the bottleneck.
+2. Both recordings become frames of spectral features (log energy, MFCC 1-8 for piper,
+   1-5 for espeak, whose formant spectra match real voices only coarsely, and their
    deltas at half weight, 20 ms hop), each normalised per utterance (mean 0, std 1 per
    column) so that speaker and channel differences matter less than what is said.
 3. Long pauses (silence runs of at least :data:`MIN_PAUSE_S`) are cut out of both frame
@@ -28,6 +32,7 @@ says so.
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from concurrent.futures import ThreadPoolExecutor
@@ -37,27 +42,70 @@ from pathlib import Path
 import librosa
 import numba
 import numpy as np
+import scipy.fft
+import soxr
 
 from semgest.audio.io import ANALYSIS_SR, SILENCE_PEAK, frame_features_chunked
 from semgest.audio.transcript import Word, Words, read_transcript
-from semgest.audio.tts import SENTENCE_PAUSE_S, iter_speech
+from semgest.audio.tts import (
+    SENTENCE_PAUSE_S,
+    espeak_library_available,
+    iter_espeak_phrases,
+    iter_speech,
+    pick_engine,
+    piper_available,
+)
 from semgest.errors import SemgestError
 
 HOP = 320  # 20 ms frames
 FPS = ANALYSIS_SR / HOP
 N_FFT = 512
-N_MFCC = 9  # MFCC 1-8: the smooth spectral envelope; finer detail is more speaker than speech
+N_MELS, MEL_FMIN, MEL_FMAX = 40, 60.0, 7600.0
+_MEL_LOG_STEP = math.log(6.4) / 27.0  # Slaney: 27 mel steps per factor 6.4 above 1 kHz
 MIN_PAUSE_S = 0.15
-REFERENCE_LENGTH_SCALE = 1.0  # speaking rate of the synthetic reference (1 = the voice's own)
+REFERENCE_LENGTH_SCALE = 1.0  # piper reference's speaking rate (1 = the voice's own)
+# espeak reference: slower than BEAT2 speakers (~200 wpm) and with 30 ms between words,
+# which keeps short words apart as real speakers' are (tuned on BEAT2: 140-175 wpm and
+# gaps of 20-50 ms score alike, 0 ms is worse; but any of them, 150 and 30 ms included,
+# can now and then lose the path on a clip, scoring confidence ~0: see align())
+ESPEAK_REFERENCE_WPM = 150
+ESPEAK_REFERENCE_WORD_GAP = 3  # 10 ms units
 DELTA_WEIGHT = 0.5  # the deltas vary more between voices than the cepstra do
 BLOCK_S = 20.0  # synthetic seconds per DTW block
 LOOKAHEAD_S = 8.0  # extra synthetic context each block sees beyond what it commits
 WINDOW_SLACK_S = 5.0  # real seconds a block's window reaches beyond the expected length
+# Against espeak the true transcript's path is less distinct from the null model's: on
+# BEAT2 the ratio is 0.87-0.89 for whole clips, 0.93-0.96 for 20 s excerpts, 0.97-1.0 for
+# another clip's transcript (0.89-0.95 with half of it swapped, which this cannot flag).
+CONFIDENCE_SPAN_ESPEAK = 0.06
 LOW_CONFIDENCE = 0.4  # half of a BEAT2 transcript swapped for another clip's scores ~0.3
-CONFIDENCE_SPAN = 0.15  # path/null cost ratio 1 - this maps to confidence 1
 NULL_SEGMENT_S = 0.5
 MAX_LENGTH_RATIO = 4.0  # synthetic speech this many times longer than real: refuse
 CHARS_PER_SECOND = 25.0  # faster than the voice (~20): the early check errs on the lenient side
+
+
+@dataclass(frozen=True)
+class _Reference:
+    """How one reference voice is matched against real speech."""
+
+    engine: str  # "espeak-lib" (phrases, libespeak-ng), "piper", "espeak" (word by word)
+    n_mfcc: int  # MFCC 1..n_mfcc - 1: the smooth spectral envelope; finer detail is speaker
+    confidence_span: float  # path/null cost ratio 1 - this maps to confidence 1
+
+
+_REFERENCES = {
+    "espeak-lib": _Reference("espeak-lib", n_mfcc=6, confidence_span=CONFIDENCE_SPAN_ESPEAK),
+    "piper": _Reference("piper", n_mfcc=9, confidence_span=0.15),
+    "espeak": _Reference("espeak", n_mfcc=9, confidence_span=0.15),
+}
+
+
+def _reference(engine: str) -> _Reference:
+    """The reference voice for ``engine`` (auto, piper, espeak): espeak's library when
+    it loads (much the cheapest), else what :func:`~semgest.audio.tts.pick_engine` picks."""
+    if engine in ("auto", "espeak") and espeak_library_available():
+        return _REFERENCES["espeak-lib"]
+    return _REFERENCES[pick_engine(engine)]
 
 
 @dataclass
@@ -65,21 +113,87 @@ class Alignment:
     words: Words
     confidence: float
     warnings: list[str] = field(default_factory=list)
+    reference: str = ""  # the reference voice the words were aligned against
 
 
 # --- frames ------------------------------------------------------------------------------
 
 
-def _frames(y: np.ndarray) -> np.ndarray:
-    """``[17, T]``: log energy (dB), MFCC 1-8, and their deltas. The energy is both the
-    pause detector's input and, normalised, a matching feature."""
+def _frames(y: np.ndarray, n_mfcc: int) -> np.ndarray:
+    """``[2 n_mfcc - 1, T]``: log energy (dB), MFCC 1..n_mfcc - 1, and their deltas. The
+    energy is both the pause detector's input and, normalised, a matching feature.
+
+    The values of librosa's melspectrogram, power_to_db, mfcc and delta (a test checks
+    them), computed here because importing ``librosa.feature`` (scipy.signal, scipy.stats,
+    numba ufuncs) cost a fresh ``semgest align`` ~2 s of CPU, more than aligning a minute.
+    """
+    mel = _mel_basis() @ _power_spectrum(y)
+    log_mel = 10.0 * np.log10(np.maximum(mel, 1e-10))
+    mfcc = scipy.fft.dct(log_mel, axis=0, type=2, norm="ortho")[1:n_mfcc]
+    energy = 10.0 * np.log10(np.maximum(mel.sum(axis=0), 1e-10))[None]
+    return np.concatenate([energy, mfcc, _delta(mfcc)])
+
+
+def _frames_librosa(y: np.ndarray, n_mfcc: int) -> np.ndarray:
+    """:func:`_frames` with librosa: the reference it must equal."""
     mel = librosa.feature.melspectrogram(y=y, sr=ANALYSIS_SR, n_fft=N_FFT, hop_length=HOP,
-                                         n_mels=40, fmin=60.0, fmax=7600.0)
+                                         n_mels=N_MELS, fmin=MEL_FMIN, fmax=MEL_FMAX)
     log_mel = librosa.power_to_db(mel, ref=1.0, amin=1e-10, top_db=None)
-    mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=N_MFCC)[1:]
+    mfcc = librosa.feature.mfcc(S=log_mel, n_mfcc=n_mfcc)[1:]
     delta = librosa.feature.delta(mfcc, width=5, mode="nearest")
     energy = librosa.power_to_db(np.maximum(mel.sum(axis=0), 1e-10), ref=1.0)[None]
     return np.concatenate([energy, mfcc, delta])
+
+
+def _power_spectrum(y: np.ndarray) -> np.ndarray:
+    """``|librosa.stft(y, n_fft=N_FFT, hop_length=HOP)| ** 2``: centred Hann frames,
+    zero-padded at the ends; float32 like librosa's."""
+    padded = np.pad(y.astype(np.float32), N_FFT // 2)
+    n = 1 + (len(padded) - N_FFT) // HOP
+    step = padded.strides[0]
+    frames = np.lib.stride_tricks.as_strided(padded, (n, N_FFT), (step * HOP, step),
+                                             writeable=False)
+    spectrum = scipy.fft.rfft(frames * _hann_window(), axis=1)
+    return (spectrum.real**2 + spectrum.imag**2).T
+
+
+@functools.lru_cache(maxsize=1)
+def _hann_window() -> np.ndarray:
+    return (0.5 - 0.5 * np.cos(2 * np.pi * np.arange(N_FFT) / N_FFT)).astype(np.float32)
+
+
+def _hz_to_mel(hz: np.ndarray) -> np.ndarray:
+    """Slaney's mel scale, librosa's default: linear up to 1 kHz, logarithmic above."""
+    hz = np.asarray(hz, np.float64)
+    log = 15.0 + np.log(np.maximum(hz, 1e-10) / 1000.0) / _MEL_LOG_STEP
+    return np.where(hz >= 1000.0, log, hz / (200.0 / 3))
+
+
+def _mel_to_hz(mel: np.ndarray) -> np.ndarray:
+    mel = np.asarray(mel, np.float64)
+    return np.where(mel >= 15.0, 1000.0 * np.exp(_MEL_LOG_STEP * (mel - 15.0)),
+                    mel * (200.0 / 3))
+
+
+@functools.lru_cache(maxsize=1)
+def _mel_basis() -> np.ndarray:
+    """``librosa.filters.mel`` for our settings: triangles on the Slaney scale, each
+    normalised to unit area."""
+    fft_hz = np.linspace(0, ANALYSIS_SR / 2, N_FFT // 2 + 1)
+    edges = _mel_to_hz(np.linspace(_hz_to_mel(MEL_FMIN), _hz_to_mel(MEL_FMAX), N_MELS + 2))
+    width = np.diff(edges)
+    rising = (fft_hz[None] - edges[:-2, None]) / width[:-1, None]
+    falling = (edges[2:, None] - fft_hz[None]) / width[1:, None]
+    weights = np.maximum(0.0, np.minimum(rising, falling))
+    return (weights * (2.0 / (edges[2:] - edges[:-2]))[:, None]).astype(np.float32)
+
+
+def _delta(x: np.ndarray) -> np.ndarray:
+    """``librosa.feature.delta(x, width=5, mode="nearest")``: the slope of the
+    least-squares line through 5 frames, the edge frames repeated."""
+    p = np.pad(x, ((0, 0), (2, 2)), mode="edge")
+    n = x.shape[1]
+    return (2 * (p[:, 4:] - p[:, :n]) + (p[:, 3 : n + 3] - p[:, 1 : n + 1])) / 10.0
 
 
 def _speech_mask(energy_db: np.ndarray) -> np.ndarray:
@@ -122,7 +236,7 @@ class _Side:
     speech_s: float
 
 
-def _side(frames: np.ndarray) -> _Side:
+def _side(frames: np.ndarray, n_mfcc: int) -> _Side:
     energy = frames[:, 0]
     speech = _speech_mask(energy)
     keep = _keep_mask(speech, round(MIN_PAUSE_S * FPS))
@@ -130,22 +244,30 @@ def _side(frames: np.ndarray) -> _Side:
         keep[:] = True
     index = np.flatnonzero(keep)
     feats = _normalise(frames[index])
-    feats[:, N_MFCC:] *= DELTA_WEIGHT  # columns: energy, N_MFCC - 1 cepstra, their deltas
+    feats[:, n_mfcc:] *= DELTA_WEIGHT  # columns: energy, n_mfcc - 1 cepstra, their deltas
     return _Side(feats.astype(np.float32), index, len(frames), speech.sum() / FPS)
 
 
 # --- synthetic reference -------------------------------------------------------------------
 
 
-def _synthetic_reference(words: Words, engine: str) -> tuple[np.ndarray, list[Word]]:
+def _reference_speech(words: Words, reference: _Reference):
+    if reference.engine == "espeak-lib":
+        return iter_espeak_phrases(words, ESPEAK_REFERENCE_WPM, ESPEAK_REFERENCE_WORD_GAP)
+    return iter_speech(words, engine=reference.engine, length_scale=REFERENCE_LENGTH_SCALE)
+
+
+def _synthetic_reference(words: Words, reference: _Reference
+                         ) -> tuple[np.ndarray, list[Word]]:
     """Frames of the transcript spoken by the TTS, and each word's synthetic times."""
     frames, out, offset = [], [], 0
-    for piece in iter_speech(words, engine=engine, length_scale=REFERENCE_LENGTH_SCALE):
+    for piece in _reference_speech(words, reference):
         pause = np.zeros(round(SENTENCE_PAUSE_S * piece.sample_rate), np.float32)
-        y = librosa.resample(np.concatenate([piece.audio, pause]), orig_sr=piece.sample_rate,
-                             target_sr=ANALYSIS_SR, res_type="soxr_hq")
+        # what librosa.resample(res_type="soxr_hq") calls, without importing librosa.core
+        y = soxr.resample(np.concatenate([piece.audio, pause]), piece.sample_rate,
+                          ANALYSIS_SR, quality="soxr_hq")
         n = len(y) // HOP
-        frames.append(_frames(y[: n * HOP])[:, :n].T)
+        frames.append(_frames(y[: n * HOP], reference.n_mfcc)[:, :n].T)
         t0 = offset / FPS
         out += [Word(w.word, w.start + t0, w.end + t0) for w in piece.words]
         offset += n
@@ -280,11 +402,11 @@ def _shuffled(feats: np.ndarray, segment: int, seed: int = 0) -> np.ndarray:
     return pieces[order].reshape(n, feats.shape[1])
 
 
-def _confidence(path_cost: float, null_cost: float) -> float:
-    """1 - path cost / null path cost, rescaled: the true transcript of BEAT2 clips scores
-    ~0.9 (ratio ~0.87), another clip's transcript ~0.0 (ratio ~1.0)."""
+def _confidence(path_cost: float, null_cost: float, span: float) -> float:
+    """1 - path cost / null path cost, rescaled by ``span``: with piper, the true
+    transcript of BEAT2 clips scores ~0.9 (ratio ~0.87), another clip's ~0.0 (~1.0)."""
     ratio = path_cost / max(null_cost, 1e-9)
-    return float(np.clip((1.0 - ratio) / CONFIDENCE_SPAN, 0.0, 1.0))
+    return float(np.clip((1.0 - ratio) / span, 0.0, 1.0))
 
 
 # --- mapping back ------------------------------------------------------------------------------
@@ -347,22 +469,39 @@ def _check_lengths(n_words: int, spoken_s: float, real_s: float, path) -> list[s
 def align(audio_path: str | Path, transcript: str | Path | Words, engine: str = "auto"
           ) -> Alignment:
     """Word timings of ``transcript`` (plain text, a transcript file, or :class:`Words`;
-    any times it carries are ignored) in the recording ``audio_path``.
+    any times it carries are ignored) in the recording ``audio_path``. ``engine`` picks
+    the reference voice: ``auto`` (espeak-ng's library when it loads, else piper),
+    ``espeak`` (the same), or ``piper``. An espeak alignment with low confidence is
+    redone against piper, when installed: espeak occasionally loses the path (and is
+    the weaker judge of a mismatched transcript), piper is slow but rarely does.
 
     Raises :class:`SemgestError` for unreadable or silent audio, an empty transcript, or
     one far too long to be spoken in the recording; warns (and says so in
     ``Alignment.warnings``) when the transcript seems not to match the audio.
     """
     words = _transcript_words(transcript)
-    real_frames, _, peak = frame_features_chunked(audio_path, _frames, hop=HOP)
+    reference = _reference(engine)
+    result = _align_with(reference, audio_path, words)
+    if (result.confidence < LOW_CONFIDENCE and reference.engine == "espeak-lib"
+            and engine == "auto" and piper_available()):
+        result = _align_with(_REFERENCES["piper"], audio_path, words)
+    for note in result.warnings:
+        warnings.warn(f"{audio_path}: {note}", stacklevel=2)
+    return result
+
+
+def _align_with(reference: _Reference, audio_path: str | Path, words: Words) -> Alignment:
+    """:func:`align` against one reference voice, its warnings not yet issued."""
+    frame_fn = functools.partial(_frames, n_mfcc=reference.n_mfcc)
+    real_frames, _, peak = frame_features_chunked(audio_path, frame_fn, hop=HOP)
     if peak < SILENCE_PEAK:
         raise SemgestError("the recording is silent: there is no speech to align",
                            path=audio_path)
-    real = _side(real_frames)
+    real = _side(real_frames, reference.n_mfcc)
     # Refuse hopeless cases before spending minutes synthesising them.
     _check_lengths(len(words), len(words.text) / CHARS_PER_SECOND, real.speech_s, audio_path)
-    synth_frames, synth_words = _synthetic_reference(words, engine)
-    synth = _side(synth_frames)
+    synth_frames, synth_words = _synthetic_reference(words, reference)
+    synth = _side(synth_frames, reference.n_mfcc)
     notes = _check_lengths(len(words), synth.speech_s, real.speech_s, audio_path)
     block, lookahead = round(BLOCK_S * FPS), round(LOOKAHEAD_S * FPS)
     shuffled = _shuffled(synth.feats, round(NULL_SEGMENT_S * FPS))
@@ -371,13 +510,12 @@ def align(audio_path: str | Path, transcript: str | Path | Words, engine: str = 
         null = pool.submit(warp, shuffled, real.feats, block, lookahead)
         first_real, path_cost = warp(synth.feats, real.feats, block, lookahead)
         _, null_cost = null.result()
-    confidence = _confidence(path_cost, null_cost)
+    confidence = _confidence(path_cost, null_cost, reference.confidence_span)
     if confidence < LOW_CONFIDENCE:
         notes.append(f"low alignment confidence {confidence:.2f}: the transcript may not "
                      "match the audio")
-    for note in notes:
-        warnings.warn(f"{audio_path}: {note}", stacklevel=2)
-    return Alignment(_map_words(synth_words, synth, real, first_real), confidence, notes)
+    return Alignment(_map_words(synth_words, synth, real, first_real), confidence, notes,
+                     reference.engine)
 
 
 def align_files(audio_path: str | Path, transcript_path: str | Path,

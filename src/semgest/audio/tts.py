@@ -12,6 +12,12 @@ Two engines, chosen by ``engine="auto"``:
   synthesised on its own, trimmed and concatenated with short gaps, so its timing is
   exact by construction (at the cost of choppy prosody).
 
+A third, for forced alignment only: **espeak-ng's library** (``libespeak-ng``, same Debian
+package) speaking whole phrases in one call (:func:`iter_espeak_phrases`), its word
+times taken from the synthesiser's own word and phoneme events. Formant speech sounds
+robotic, but it is ~50x cheaper than piper's neural vocoder, which is what matters for a
+reference that only dynamic time warping ever listens to.
+
 Text is synthesised sentence by sentence (and in phrases of at most
 :data:`MAX_PHRASE_WORDS` words for unpunctuated text), streamed to disk, so long texts
 use bounded memory. Every whitespace-separated token of the input gets one
@@ -23,6 +29,8 @@ from __future__ import annotations
 
 import collections
 import contextlib
+import ctypes
+import ctypes.util
 import difflib
 import functools
 import io
@@ -30,6 +38,7 @@ import json
 import os
 import shutil
 import subprocess
+import threading
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -228,6 +237,191 @@ def _espeak_piece(words: list[str], length_scale: float) -> SpeechPiece:
     return SpeechPiece(np.concatenate(audio), sr, out)
 
 
+# --- espeak-ng library (alignment reference) ------------------------------------------------
+
+_ESPEAK_SYNCHRONOUS = 2  # espeak_AUDIO_OUTPUT: samples handed to the callback, no playback
+_ESPEAK_PHONEME_EVENTS = 0x0001
+_ESPEAK_DONT_EXIT = 0x8000  # report errors instead of exiting the process
+_ESPEAK_RATE, _ESPEAK_WORDGAP = 1, 7  # espeak_PARAMETER
+_ESPEAK_CHARS_UTF8, _ESPEAK_POS_CHARACTER = 1, 1
+_EVENT_END_OF_LIST, _EVENT_WORD, _EVENT_PHONEME = 0, 1, 7
+
+
+class _EspeakEvent(ctypes.Structure):
+    """``espeak_EVENT`` of speak_lib.h (the union is read as its 8-byte phoneme name)."""
+
+    _fields_ = [("type", ctypes.c_int), ("unique_identifier", ctypes.c_uint),
+                ("text_position", ctypes.c_int), ("length", ctypes.c_int),
+                ("audio_position", ctypes.c_int), ("sample", ctypes.c_int),
+                ("user_data", ctypes.c_void_p), ("name", ctypes.c_char * 8)]
+
+
+_SynthCallback = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_short), ctypes.c_int,
+                                  ctypes.POINTER(_EspeakEvent))
+
+
+def _declare_espeak_functions(lib: ctypes.CDLL) -> None:
+    """speak_lib.h's signatures, so that ctypes passes each argument at its C width."""
+    c_int, c_uint, c_void_p = ctypes.c_int, ctypes.c_uint, ctypes.c_void_p
+    lib.espeak_Initialize.argtypes = [c_int, c_int, ctypes.c_char_p, c_int]
+    lib.espeak_SetVoiceByName.argtypes = [ctypes.c_char_p]
+    lib.espeak_SetSynthCallback.argtypes = [_SynthCallback]
+    lib.espeak_SetSynthCallback.restype = None
+    lib.espeak_SetParameter.argtypes = [c_int, c_int, c_int]
+    lib.espeak_Synth.argtypes = [ctypes.c_char_p, ctypes.c_size_t, c_uint, c_int, c_uint,
+                                 c_uint, ctypes.POINTER(c_uint), c_void_p]
+    lib.espeak_Synchronize.argtypes = []
+
+
+class _EspeakLibrary:
+    """libespeak-ng in synchronous mode. Its state is global, so one phrase at a time,
+    and it is loaded once per process (terminating and re-initialising it can hang)."""
+
+    def __init__(self, path: str):
+        self._lib = ctypes.CDLL(path)
+        _declare_espeak_functions(self._lib)
+        self.sample_rate = self._lib.espeak_Initialize(
+            _ESPEAK_SYNCHRONOUS, 0, None, _ESPEAK_DONT_EXIT | _ESPEAK_PHONEME_EVENTS)
+        if self.sample_rate <= 0 or self._lib.espeak_SetVoiceByName(b"en-us") != 0:
+            raise OSError("libespeak-ng failed to initialise with the en-us voice")
+        self._callback = _SynthCallback(self._collect)  # kept alive as long as the library
+        self._lib.espeak_SetSynthCallback(self._callback)
+        self._lock = threading.Lock()
+        self._audio: list[np.ndarray] = []
+        self._events: list[tuple[int, int, int, bytes]] = []
+        # Its pauses vary from call to call by up to ~15 ms (less than a DTW frame, and
+        # alignment cuts long pauses out anyway), by ~15 ms more on the first call after
+        # loading: say something once so that no real phrase is a first call.
+        self.speak("Ready.", 175, 0)
+
+    def _collect(self, samples, count: int, events) -> int:
+        if count > 0:
+            self._audio.append(np.ctypeslib.as_array(samples, (count,)).copy())
+        i = 0
+        while events[i].type != _EVENT_END_OF_LIST:
+            e = events[i]
+            if e.type in (_EVENT_WORD, _EVENT_PHONEME):
+                self._events.append((e.type, e.text_position, e.sample, bytes(e.name)))
+            i += 1
+        return 0  # 0: go on
+
+    def speak(self, text: str, rate_wpm: int, word_gap: int
+              ) -> tuple[np.ndarray, list[tuple[int, int, int, bytes]]]:
+        """int16 samples of ``text`` and its events ``(type, 1-based character position,
+        sample, phoneme name)``."""
+        data = text.encode("utf-8")
+        with self._lock:
+            self._audio, self._events = [], []
+            self._lib.espeak_SetParameter(_ESPEAK_RATE, rate_wpm, 0)
+            self._lib.espeak_SetParameter(_ESPEAK_WORDGAP, word_gap, 0)
+            failed = self._lib.espeak_Synth(data, len(data) + 1, 0, _ESPEAK_POS_CHARACTER, 0,
+                                            _ESPEAK_CHARS_UTF8, None, None)
+            failed = failed or self._lib.espeak_Synchronize()
+            audio, events = self._audio, self._events
+        if failed:
+            raise SemgestError(f"libespeak-ng failed (error {failed}) on {text[:40]!r}")
+        return (np.concatenate(audio) if audio else np.zeros(0, np.int16)), events
+
+
+@functools.lru_cache(maxsize=1)
+def _espeak_library() -> _EspeakLibrary | None:
+    path = ctypes.util.find_library("espeak-ng")
+    if path is None:
+        return None
+    try:
+        return _EspeakLibrary(path)
+    except (OSError, AttributeError):
+        return None
+
+
+def espeak_library_available() -> bool:
+    return _espeak_library() is not None
+
+
+def _token_starts(tokens: list[str]) -> np.ndarray:
+    """1-based character position of each token in ``" ".join(tokens)``."""
+    return 1 + np.cumsum([0] + [len(t) + 1 for t in tokens[:-1]])
+
+
+def _word_event_owners(tokens: list[str], positions: list[int]) -> list[int]:
+    """The token each word event belongs to, from the events' character positions.
+
+    espeak gives the second and later words of a unit it says as one (a number, or a
+    dictionary phrase like "most of") the previous word's position + 1. Such a word goes
+    to the next token that has letters or digits if that token would otherwise get no
+    event ("of" in "most of"), else it stays in the current one ("ninety" in "1990")."""
+    starts = _token_starts(tokens)
+    spoken = [k for k, t in enumerate(tokens) if any(c.isalnum() for c in t)]
+    owners: list[int] = []
+    for i, pos in enumerate(positions):
+        k = max(0, int(np.searchsorted(starts, pos, side="right")) - 1)
+        if owners and pos == positions[i - 1] + 1:
+            later = next((p for p in positions[i + 1 :] if p != pos), 1 << 30)
+            nxt = next((j for j in spoken if j > owners[-1]), None)
+            k = nxt if nxt is not None and starts[nxt] < later else owners[-1]
+        owners.append(max(k, owners[-1]) if owners else k)
+    return owners
+
+
+def _sounding_word_events(events: list[tuple[int, int, int, bytes]]) -> list[tuple[int, int]]:
+    """``(position, sample)`` of the word events followed by at least one phoneme other
+    than a pause before the next word (espeak also announces silent words, late)."""
+    out, pending = [], None
+    for kind, pos, sample, name in events:
+        if kind == _EVENT_WORD:
+            pending = (pos, sample)
+        elif pending is not None and kind == _EVENT_PHONEME and not name.startswith(b"_"):
+            out.append(pending)
+            pending = None
+    return out
+
+
+def _words_from_events(tokens: list[str], events: list[tuple[int, int, int, bytes]],
+                       n_samples: int, sr: int) -> list[Word]:
+    """A token starts at its first word event and ends at the first pause or other
+    token's word that follows its last one."""
+    word_events = _sounding_word_events(events)
+    owners = _word_event_owners(tokens, [pos for pos, _ in word_events])
+    starts: dict[int, int] = {}
+    last_event: dict[int, int] = {}
+    for k, (_, sample) in zip(owners, word_events, strict=True):
+        starts.setdefault(k, sample)
+        last_event[k] = sample
+    boundaries = sorted({sample for _, sample in word_events}
+                        | {sample for kind, _, sample, name in events
+                           if kind == _EVENT_PHONEME and name.startswith(b"_")} | {n_samples})
+    out, last_end = [], 0
+    for k, token in enumerate(tokens):
+        if k not in starts:  # no sound (a dash): zero length
+            out.append(Word(token, last_end / sr, last_end / sr))
+            continue
+        start = max(starts[k], last_end)
+        after = np.searchsorted(boundaries, max(start, last_event[k]), side="right")
+        end = boundaries[min(after, len(boundaries) - 1)]
+        out.append(Word(token, start / sr, end / sr))
+        last_end = end
+    return out
+
+
+def espeak_phrase(tokens: list[str], rate_wpm: int, word_gap: int) -> SpeechPiece:
+    """One phrase spoken whole by libespeak-ng (``word_gap``: extra pause between words,
+    in 10 ms units), with its word times from the synthesiser's events."""
+    library = _espeak_library()
+    if library is None:
+        raise SemgestError("libespeak-ng is not installed (apt-get install espeak-ng)")
+    samples, events = library.speak(" ".join(tokens), rate_wpm, word_gap)
+    sr = library.sample_rate
+    return SpeechPiece(samples.astype(np.float32) / 32768.0, sr,
+                       _words_from_events(tokens, events, len(samples), sr))
+
+
+def iter_espeak_phrases(text: str | Words, rate_wpm: int, word_gap: int,
+                        max_phrase_words: int = MAX_PHRASE_WORDS) -> Iterator[SpeechPiece]:
+    """:func:`iter_speech` with libespeak-ng: one piece per sentence or phrase."""
+    for phrase in _phrases(_tokens(text), max_phrase_words):
+        yield espeak_phrase(phrase, rate_wpm, word_gap)
+
+
 # --- public API ------------------------------------------------------------------------------
 
 
@@ -236,6 +430,12 @@ def _tokens(text: str | Words) -> list[str]:
     if not tokens:
         raise SemgestError("the text to synthesise is empty")
     return tokens
+
+
+def _phrases(tokens: list[str], max_words: int) -> Iterator[list[str]]:
+    """The tokens cut into sentences, and long sentences into phrases."""
+    for sentence in split_sentences(Words.from_text(" ".join(tokens)), max_words=max_words):
+        yield [w.word for w in sentence.words]
 
 
 def _synthesis_threads() -> int:
@@ -247,14 +447,9 @@ def iter_speech(text: str | Words, engine: str = "auto", length_scale: float = 1
     """Synthesise phrase by phrase: one :class:`SpeechPiece` per sentence or phrase, in
     order. Piper phrases run on a few threads, at most a few phrases ahead of the reader,
     so memory stays bounded for long texts."""
-    tokens = _tokens(text)
     engine = pick_engine(engine)
     make = {"piper": _piper_piece, "espeak": _espeak_piece}[engine]
-    phrases = (
-        [w.word for w in sentence.words]
-        for sentence in split_sentences(Words.from_text(" ".join(tokens)),
-                                        max_words=max_phrase_words)
-    )
+    phrases = _phrases(_tokens(text), max_phrase_words)
     workers = _synthesis_threads() if engine == "piper" else 1
     if workers == 1:
         for phrase in phrases:

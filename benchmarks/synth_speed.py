@@ -63,9 +63,22 @@ def timed_loading(model_dir, options) -> dict:
     end = time.perf_counter()
     stages = getattr(retriever, "load_seconds", None) or stages
     parts = {k: stages.get(k, 0.0) for k in LOAD_STAGES}
+    warm = _warm_up(models, options)
     return {"models": models, "load_models": loaded - began, "retriever": end - loaded,
             **parts, "retriever_other": end - loaded - sum(parts.values()),
-            "total": end - began, "total_cpu": time.process_time() - cpu}
+            "warm_up": warm, "total": time.perf_counter() - began,
+            "total_cpu": time.process_time() - cpu}
+
+
+def _warm_up(models, options) -> float:
+    """``semgest synth``'s one-time costs before synthesis (0 for an older tree)."""
+    import semgest.pipeline
+
+    warm_up = getattr(semgest.pipeline, "warm_up", None)
+    began = time.perf_counter()
+    if warm_up is not None:
+        warm_up(models, options)
+    return time.perf_counter() - began
 
 
 def _stage_clocks() -> dict:
@@ -177,7 +190,7 @@ def main() -> None:
     breakdown = timed_loading(args.model, SynthOptions())
     models, loading = breakdown.pop("models"), breakdown["total"]
     runs = []
-    for k in range(args.repeats + 1):  # the first run warms caches (token library, LLM)
+    for k in range(args.repeats + 1):  # the first run after loading, then the repeats
         t0 = time.perf_counter()
         result = synthesize(wav, transcript=words, models=models)
         synth_s = time.perf_counter() - t0

@@ -162,6 +162,22 @@ def load_models(model_dir: str | Path | None = None, library=None) -> Models:
     return Models(tokenizer, generator, lib, TokenLibrary(lib, tokenizer), retriever_dir, folder)
 
 
+def warm_up(models: Models, options: SynthOptions, *, retrieval: bool = True) -> None:
+    """Pay the one-time costs before synthesis, so that they count as loading: the LLM and
+    its adapter (with ``retrieval``), librosa's lazy imports (seconds of scipy.signal) and
+    the first calls of the generator, tokenizer and retriever (kernel set-up, einx traces)."""
+    # librosa loads its submodules lazily, on the first feature call: load them now.
+    import librosa.feature
+    import librosa.onset  # noqa: F401
+
+    steps = np.zeros((2, models.generator.config.audio_dim), dtype=np.float32)
+    models.tokenizer.latents(models.generator.generate(steps, seed=0))
+    if retrieval:
+        retriever = models.retriever(options)
+        if hasattr(retriever, "retrieve_many"):
+            retriever.retrieve_many(["Hello, and thank you."])
+
+
 def _check_pair(tokenizer, generator, folder: Path) -> None:
     t, g = tokenizer.config, generator.config
     mine = (t.num_quantizers, t.codebook_size, t.downsample, float(t.fps))
@@ -485,8 +501,8 @@ def synth_command(audio: str | Path, out_dir: str | Path | None = None, *,
     t0 = time.perf_counter()
     models = load_models(model_dir, library)
     options = options or SynthOptions()
-    if options.semantic and (transcript is not None or text is not None):
-        models.retriever(options)  # the LLM loads here, so it counts as loading
+    warm_up(models, options, retrieval=options.semantic and (transcript is not None or
+                                                             text is not None))
     loading = time.perf_counter() - t0
     result = synthesize(audio, transcript=transcript, text=text, models=models,
                         options=options)

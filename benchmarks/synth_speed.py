@@ -41,7 +41,7 @@ def speech(seconds: float, folder: Path) -> tuple[Path, Path]:
     from semgest.retrieval.corpus import load_corpus
 
     sentences = [e.text for e in load_corpus() if e.split == "test"]
-    text, words_per_second = "", 2.6
+    text, words_per_second = "", 2.95  # the voice's rate on these sentences (160 w / 54.9 s)
     for s in sentences:
         if len(text.split()) > seconds * words_per_second:
             break

@@ -446,7 +446,7 @@ def _synth_options(args: argparse.Namespace):
 
     return SynthOptions(semantic=not args.no_semantic, beat_snap=not args.no_beat_snap,
                         blend=not args.hard_replace, seed=args.seed, retriever=args.retriever,
-                        density_bias=args.density)
+                        density_bias=args.density, hand_shapes=not args.decoded_hands)
 
 
 def _synth(args: argparse.Namespace) -> None:
@@ -484,6 +484,9 @@ def _add_synthesis_commands(sub) -> None:
                        help="ablation: merge at the trigger word's midpoint, not its beat")
     synth.add_argument("--hard-replace", action="store_true",
                        help="ablation: replace the tokens without the weighted blend")
+    synth.add_argument("--decoded-hands", action="store_true",
+                       help="the paper's path: gesture fingers as the tokenizer decodes them, "
+                            "not the library clip's (which keeps rare hand shapes exact)")
     synth.add_argument("--retriever", choices=["local", "embedding", "openai"],
                        default="local")
     synth.add_argument("--density", type=float, default=0.0,

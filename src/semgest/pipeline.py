@@ -41,6 +41,7 @@ from semgest.align import (
     place,
     plan_merges,
     ramp_steps,
+    restore_hand_shapes,
 )
 from semgest.audio.transcript import Words, split_sentences
 from semgest.errors import SemgestError
@@ -58,6 +59,9 @@ class SynthOptions:
     semantic: bool = True  # False: the paper's "w/o semantic alignment" ablation
     beat_snap: bool = True  # False: merge at the trigger word's midpoint
     blend: bool = True  # False: hard replacement, no weighted ramps
+    # The gesturing hands' fingers from the library clip rather than from the decoded
+    # stroke tokens (which can round three raised fingers to one); False: the paper's path.
+    hand_shapes: bool = True
     seed: int = 0
     top_k: int = 5
     temperature: float = 1.0
@@ -377,6 +381,10 @@ def merge_and_decode(models: Models, tokens, planned: list[PlannedGesture],
         merged, weight = merge_latents(raw, segments, ramp=ramp, blend=options.blend)
     with clock.stage("decode"):
         motion, raw_motion = _decode(models, tokens, merged, raw, segments, weight, duration)
+        if options.hand_shapes:
+            shapes = [_stroke_motion(models, s.gesture, custom or {}) for s in segments]
+            motion = restore_hand_shapes(motion, segments, shapes, weight,
+                                         models.tokenizer.config.downsample)
         motion = smooth_motion(motion, options.smooth_seconds)
     return motion, raw_motion, planned
 
@@ -400,6 +408,14 @@ def _segments(models: Models, planned: list[PlannedGesture], dropped: list[Dropp
         segments.append(seg)
         kept.append(g)
     return segments, kept
+
+
+def _stroke_motion(models: Models, gesture: PlannedGesture, custom: dict):
+    """The library clip over the gesture's stroke (None for a clip cut from other motion,
+    whose latents are all there is)."""
+    if gesture.gesture_id in custom:
+        return None
+    return models.token_library.stroke_motion(gesture.gesture_id, gesture.variant)
 
 
 def _decode(models: Models, tokens, merged, raw, segments, weight, duration: float):

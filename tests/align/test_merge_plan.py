@@ -15,6 +15,7 @@ from semgest.align import (
     plan_merges,
     ramp_steps,
     ramp_weights,
+    restore_hand_shapes,
 )
 from semgest.audio.transcript import Word, Words
 from semgest.motion import Motion
@@ -110,3 +111,30 @@ def test_one_handed_gesture_keeps_the_idle_arm_rhythmic():
     np.testing.assert_allclose(out.rotations[inside, left], raw_q[inside, left], atol=1e-9)
     np.testing.assert_allclose(out.rotations[inside, right], sem_q[inside, right])
     assert g.hands == "right"
+
+
+def test_hand_shapes_come_from_the_library_clip_on_the_gesturing_hand_only():
+    sk = default_skeleton()
+    d, steps, ramp = 4, 20, 3
+    identity = np.tile([0.0, 0.0, 0.0, 1.0], (steps * d, len(sk), 1))
+    decoded = Motion(sk, 60.0, np.zeros((steps * d, 3)), identity)
+    (g,), _ = plan_merges([placement(2)], words(), np.zeros(0), steps / 15.0,
+                          hands_of=lambda gid, v: "right")
+    seg = place(g, latents(5, 1.0), 15.0, steps)
+    _, weight = merge_latents(latents(steps, 0.0), [seg], ramp=ramp)
+    bent = np.tile([np.sin(0.4), 0.0, 0.0, np.cos(0.4)], (5 * d, len(sk), 1))
+    shape = Motion(sk, 60.0, np.zeros((5 * d, 3)), bent)
+    out = restore_hand_shapes(decoded, [seg], [shape], weight, d)
+    finger, other = sk.names.index("RightFinger11"), sk.names.index("LeftFinger11")
+    wrist = sk.names.index("RightWrist")
+    a, b = seg.start_step * d, (seg.start_step + seg.length) * d
+    np.testing.assert_allclose(out.rotations[a:b, finger], bent[:, finger], atol=1e-9)
+    assert np.allclose(out.rotations[:, other], identity[:, other])  # the idle hand
+    assert np.allclose(out.rotations[:, wrist], identity[:, wrist])  # only fingers
+    before = (seg.start_step - ramp) * d - 1
+    assert np.allclose(out.rotations[before, finger], identity[before, finger])
+    ramp_frame = (seg.start_step - 1) * d  # weight 0.7: most of the way to the clip's edge
+    angle = 2 * np.arccos(np.clip(out.rotations[ramp_frame, finger, 3], -1, 1))
+    assert 0.4 < angle < 0.8
+    untouched = restore_hand_shapes(decoded, [seg], [None], weight, d)
+    assert np.array_equal(untouched.rotations, identity)

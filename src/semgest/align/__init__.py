@@ -9,6 +9,7 @@ from semgest.align.merge import (
     place,
     ramp_steps,
     ramp_weights,
+    restore_hand_shapes,
 )
 from semgest.align.when import (
     BEAT_SEARCH_S,
@@ -23,4 +24,5 @@ __all__ = [
     "BEAT_SEARCH_S", "LEAD_FRACTION", "RAMP_SECONDS", "Dropped", "PlannedGesture", "Segment",
     "keep_idle_arms",
     "merge_latents", "merge_time", "place", "plan_merges", "ramp_steps", "ramp_weights",
+    "restore_hand_shapes",
 ]

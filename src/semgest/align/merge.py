@@ -14,6 +14,10 @@ Body and hands are merged in their own latent spaces. A one-handed gesture (the 
 ``hands`` is ``left`` or ``right``) keeps the other arm and hand of the rhythmic motion:
 after decoding both, that side's joints are taken from the rhythmic decode with the same
 weights, at frame rate.
+
+Hand shapes (our addition to the paper, on by default): the decoded fingers of the
+gesturing hand(s) are replaced, with the same weights, by the library clip's own, because
+a small tokenizer's hand codes lose rare shapes (:func:`restore_hand_shapes`).
 """
 
 from __future__ import annotations
@@ -110,6 +114,36 @@ def keep_idle_arms(merged: Motion, raw: Motion, segments: list[Segment], weight:
         rotations[lo:hi, idle] = _nlerp(rotations[lo:hi, idle], raw.rotations[lo:hi, idle], w)
     return Motion(merged.skeleton, merged.fps, merged.root_translation, rotations,
                   merged.local_translations)
+
+
+def restore_hand_shapes(merged: Motion, segments: list[Segment], shapes: list[Motion | None],
+                        weight: np.ndarray, downsample: int) -> Motion:
+    """The gesturing hands' finger rotations from each stroke's library clip (``shapes``,
+    one per segment, frame for frame with its stroke; None to skip), with the merge's
+    weights at frame rate and the clip's edge frames held in the ramps. The tokenizer's
+    hand codes round a rare hand shape to a common one (three raised fingers decode as
+    one), which would change what a counting or emblem gesture says."""
+    frame_w = np.repeat(weight, downsample)[: len(merged.rotations)]
+    rotations = merged.rotations.copy()
+    for seg, shape in zip(segments, shapes, strict=True):
+        if shape is None:
+            continue
+        fingers = _gesturing_fingers(merged, seg.gesture.hands)
+        lo, hi = _frame_span(seg, weight, downsample, len(rotations))
+        first = seg.start_step * downsample
+        index = np.clip(np.arange(lo, hi) - first, 0, shape.num_frames - 1)
+        w = frame_w[lo:hi, None, None]
+        target = shape.rotations[index][:, fingers]
+        rotations[lo:hi, fingers] = _nlerp(rotations[lo:hi, fingers], target, w)
+    return Motion(merged.skeleton, merged.fps, merged.root_translation, rotations,
+                  merged.local_translations)
+
+
+def _gesturing_fingers(motion: Motion, hands: str) -> np.ndarray:
+    sides = {"left": ("Left",), "right": ("Right",)}.get(hands, ("Left", "Right"))
+    names = motion.skeleton.names
+    return np.array([j for j in motion.skeleton.finger_joints
+                     if names[j].startswith(sides)], dtype=np.int64)
 
 
 def _frame_span(seg: Segment, weight: np.ndarray, downsample: int, n_frames: int):

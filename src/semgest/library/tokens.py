@@ -89,6 +89,15 @@ class TokenLibrary:
             self._memory[key] = cached or self._encode(gesture.id, index, path)
         return self._memory[key]
 
+    def stroke_motion(self, gesture_id: str, variant: int | str = 0) -> Motion:
+        """The clip itself over its stroke window, at the tokenizer's frame rate: the
+        frames its stroke tokens stand for."""
+        entry = self.tokens(gesture_id, variant)
+        motion = self.library.motion(gesture_id, entry.variant)
+        fps = self.tokenizer.config.fps
+        motion = motion if motion.fps == fps else motion.resample(fps)
+        return _crop(motion, entry.window)
+
     def all_tokens(self, progress: bool = False) -> list[StrokeTokens]:
         """Every clip of every gesture (encodes and caches what is missing)."""
         from tqdm import tqdm

@@ -31,7 +31,13 @@ from dataclasses import dataclass, field
 import torch
 
 from semgest.errors import SemgestError
-from semgest.retrieval.constrained import Decoded, TrieNode, fresh_cache, unwrap
+from semgest.retrieval.constrained import (
+    Decoded,
+    PrefixedDecoder,
+    TrieNode,
+    fresh_cache,
+    unwrap,
+)
 from semgest.retrieval.task import (
     Catalog,
     Entry,
@@ -169,7 +175,7 @@ def packed_mask(prefix_len: int, rows: list[list[int]], width: int) -> torch.Ten
     return mask
 
 
-class BoundaryDecoder:
+class BoundaryDecoder(PrefixedDecoder):
     """Retrieval by boundary scoring (see the module text); same inputs as the sequential
     :class:`~semgest.retrieval.constrained.ConstrainedDecoder`."""
 
@@ -189,12 +195,6 @@ class BoundaryDecoder:
         self._prefix_kv = None
         self.forwards = 0
 
-    def encode(self, text: str) -> list[int]:
-        return self.tokenizer.encode(text, add_special_tokens=False)
-
-    def prefix_ids(self) -> list[int]:
-        return self.encode(self.prefix_text)
-
     def prefix_kv(self):
         if self._prefix_kv is None:
             from transformers import DynamicCache
@@ -205,10 +205,6 @@ class BoundaryDecoder:
                               past_key_values=cache, use_cache=True)
             self._prefix_kv = [(layer.keys, layer.values) for layer in cache.layers]
         return self._prefix_kv
-
-    def use_prefix_kv(self, kv) -> None:
-        """Adopt a prefix state computed elsewhere (e.g. read from the disk cache)."""
-        self._prefix_kv = kv
 
     def _scores(self, hidden: torch.Tensor, tokens: list[int]) -> torch.Tensor:
         return hidden @ self.lm.lm_head.weight[tokens].T

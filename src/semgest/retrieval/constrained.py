@@ -83,7 +83,26 @@ def fresh_cache(prefix_kv, batch: int = 1):
                                          v.expand(batch, -1, -1, -1)) for k, v in prefix_kv])
 
 
-class ConstrainedDecoder:
+class PrefixedDecoder:
+    """What both decoders share: tokenising without special tokens, and the instruction
+    prefix whose KV state they compute once (``prefix_kv``) or adopt from the disk cache."""
+
+    tokenizer = None
+    prefix_text = ""
+    _prefix_kv = None
+
+    def encode(self, text: str) -> list[int]:
+        return self.tokenizer.encode(text, add_special_tokens=False)
+
+    def prefix_ids(self) -> list[int]:
+        return self.encode(self.prefix_text)
+
+    def use_prefix_kv(self, kv) -> None:
+        """Adopt a prefix state computed elsewhere (e.g. read from the disk cache)."""
+        self._prefix_kv = kv
+
+
+class ConstrainedDecoder(PrefixedDecoder):
     """Greedy constrained retrieval with a cached instruction prefix.
 
     ``prefix_context`` is entered while the prefix is run (a fine-tuned model computes the
@@ -104,9 +123,6 @@ class ConstrainedDecoder:
         self._prefix_kv = None
         self.forwards = self.tokens_fed = 0
 
-    def encode(self, text: str) -> list[int]:
-        return self.tokenizer.encode(text, add_special_tokens=False)
-
     # -- model calls ------------------------------------------------------------------------
     @torch.no_grad()
     def _feed(self, ids: list[int], cache) -> torch.Tensor:
@@ -124,9 +140,6 @@ class ConstrainedDecoder:
         weight = self.lm.lm_head.weight[tokens]
         return hidden @ weight.T
 
-    def prefix_ids(self) -> list[int]:
-        return self.encode(self.prefix_text)
-
     def prefix_kv(self):
         if self._prefix_kv is None:
             from transformers import DynamicCache
@@ -136,10 +149,6 @@ class ConstrainedDecoder:
                 self._feed(self.prefix_ids(), cache)
             self._prefix_kv = [(layer.keys, layer.values) for layer in cache.layers]
         return self._prefix_kv
-
-    def use_prefix_kv(self, kv) -> None:
-        """Adopt a prefix state computed elsewhere (e.g. read from the disk cache)."""
-        self._prefix_kv = kv
 
     # -- decoding ---------------------------------------------------------------------------
     @torch.no_grad()

@@ -20,8 +20,10 @@ from semgest.generator.train import load_pairs, tokenizer_hash, train_generator
 DATA = "fakepairs:unused"
 
 
-def log(out):
-    return [json.loads(line) for line in (out / "train_log.jsonl").read_text().splitlines()]
+def log(out, key="loss"):
+    """The training log's records that carry ``key`` (training loss or dev loss)."""
+    records = [json.loads(line) for line in (out / "train_log.jsonl").read_text().splitlines()]
+    return [r for r in records if key in r]
 
 
 @pytest.fixture(scope="module")
@@ -40,6 +42,18 @@ def test_training_lowers_the_loss_and_writes_a_loadable_model(trained):
     assert gen.audio_stats is not None and gen.tokenizer_dir is not None
     tokens = gen.generate(np.zeros((10, 48), np.float32))
     assert tokens.body.shape == (2, 10)
+
+
+def test_the_exported_model_is_the_one_with_the_lowest_dev_loss(trained):
+    dev = log(trained, "dev_loss")
+    assert [r["step"] for r in dev] == [10, 20, 30, 40, 50, 60]  # tiny: eval_every 10
+    best = min(dev, key=lambda r: r["dev_loss"])
+    exported = json.loads((trained / "config.json").read_text())
+    assert exported["step"] == best["step"]
+    assert exported["best_dev_loss"] == pytest.approx(best["dev_loss"])
+    if best["step"] != 60:  # the checkpoint keeps the last step for --resume
+        last = json.loads((trained / "checkpoint" / "trainer.json").read_text())["step"]
+        assert last == 60
 
 
 def test_checkpoint_is_safetensors_and_json_only(trained):

@@ -191,6 +191,25 @@ def split_rows(batch: torch.Tensor, levels: int):
     return prev, targets, batch[..., 2 * levels:-1], mask
 
 
+@torch.no_grad()
+def dev_loss(model: GeneratorModel, rows: list[np.ndarray], window: int) -> float:
+    """Teacher-forced cross-entropy over consecutive ``window``-step pieces of the dev
+    clips (eval mode: no dropout), weighted by their valid steps."""
+    was_training = model.training
+    model.eval()
+    total = count = 0.0
+    for clip in rows:
+        for start in range(0, len(clip) - 1, window):
+            piece = torch.from_numpy(clip[None, start:start + window])
+            prev, targets, audio, mask = split_rows(piece, model.cfg.levels)
+            steps = float(mask.sum())
+            if steps:
+                total += float(cross_entropy(model(prev, audio, targets), targets, mask)) * steps
+                count += steps
+    model.train(was_training)
+    return total / count if count else math.nan
+
+
 # -- checkpoints ----------------------------------------------------------------------------
 def load_checkpoint(path: Path, opt: torch.optim.Optimizer
                     ) -> tuple[GestureGenerator, TrainState]:
@@ -322,6 +341,11 @@ def train_generator(
 
     window = min(cfg.block_size, max(2, round(tcfg.clip_seconds * cfg.token_rate)))
     rows = [pair_rows(pairs[n], stats, cfg) for n in split["train"]]
+    # Semantic fine-tuning reports its own before/after losses; plain runs track the dev
+    # loss and export the best model (GeneratorTrainConfig.eval_every).
+    dev_rows = ([pair_rows(pairs[n], stats, cfg) for n in split["dev"]]
+                if ft is None and tcfg.eval_every > 0 else [])
+    best = _exported_best(out_dir) if checkpoint is not None else {}
     sampler = (ft.sampler(rows, window, tcfg.seed, rank) if ft is not None  # merge intervals
                else WindowSampler(rows, window, tcfg.seed, rank))
     model.train()
@@ -357,6 +381,8 @@ def train_generator(
                 append_jsonl(out_dir / LOG_FILE, record)
                 bar.set_postfix(loss=f"{record['loss']:.4f}")
         bar.update(1)
+        if dev_rows and state.step % tcfg.eval_every == 0:
+            best = _track_dev_loss(model, dev_rows, window, gen, state, best, out_dir, rank)
         due = (state.step % tcfg.checkpoint_every == 0
                or time.monotonic() - last_ckpt > 60 * tcfg.checkpoint_minutes)
         if due and rank == 0:
@@ -365,8 +391,9 @@ def train_generator(
     bar.close()
     if rank == 0:
         save_checkpoint(out_dir, gen, opt, state, {})
-        gen.save_pretrained(out_dir, {"step": state.step,
-                                      "elapsed_seconds": state.elapsed_seconds})
+        if not best:  # with a dev loss, the best model is already exported
+            gen.save_pretrained(out_dir, {"step": state.step,
+                                          "elapsed_seconds": state.elapsed_seconds})
         if ft is not None:
             from semgest.generator.finetune import finetune_report
 
@@ -376,6 +403,33 @@ def train_generator(
     if dist.is_initialized():
         dist.barrier()
     return out_dir
+
+
+def _track_dev_loss(model: GeneratorModel, dev_rows: list[np.ndarray], window: int,
+                    gen: GestureGenerator, state: TrainState, best: dict[str, Any],
+                    out_dir: Path, rank: int) -> dict[str, Any]:
+    """Log the dev loss; export the model when it is the lowest so far."""
+    loss = mean_across_ranks(dev_loss(model, dev_rows, window))
+    if rank == 0:
+        append_jsonl(out_dir / LOG_FILE, {"step": state.step, "dev_loss": loss})
+    if not math.isfinite(loss) or loss >= best.get("best_dev_loss", math.inf):
+        return best
+    best = {"best_dev_loss": loss, "step": state.step,
+            "elapsed_seconds": round(state.elapsed_seconds, 2)}
+    if rank == 0:
+        gen.save_pretrained(out_dir, best)
+    return best
+
+
+def _exported_best(out_dir: Path) -> dict[str, Any]:
+    """The best dev loss of the model a resumed run has already exported, if any."""
+    config = out_dir / "config.json"
+    if not config.is_file():
+        return {}
+    meta = json.loads(config.read_text(encoding="utf-8"))
+    if "best_dev_loss" not in meta:
+        return {}
+    return {k: meta[k] for k in ("best_dev_loss", "step", "elapsed_seconds") if k in meta}
 
 
 def load_ranked_pairs(data: str, tokenizer: str | Path, cache_dir: Path,

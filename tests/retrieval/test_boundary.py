@@ -98,6 +98,20 @@ def test_calibration_finds_the_best_threshold(catalog):
     assert f1 == 1.0 and 1.0 < -bias < 2.0
 
 
+def test_calibration_keeps_the_density_near_the_reference(catalog):
+    e = catalog.entries
+    # Four references; only the surest boundary is right, so F1 alone stops at one
+    # placement (F1 0.4) while three placements (F1 0.29) are within 25% of the reference.
+    scored = [Scored(["w"] * 9, [4.0, -3, 3.0, -3, 2.0, -3, 1.0, -3, -3],
+                     {0: e[0], 2: e[1], 4: e[1], 6: e[1]})]
+    refs = [[(0, e[0].gesture_id), (8, e[2].gesture_id), (8, e[3].gesture_id),
+             (8, e[4].gesture_id)]]
+    free_bias, free_f1 = calibrate_bias(scored, refs, band=None)
+    bias, f1 = calibrate_bias(scored, refs, band=0.25)
+    assert free_f1 == 0.4 and 3.0 < -free_bias < 4.0  # one placement
+    assert len(select(scored[0], bias)) == 3 and f1 == 2 / 7
+
+
 def test_label_first_trie_decides_by_label(catalog, tokenizer):
     trie = build_branch_trie(catalog, lambda t: tokenizer.encode(t, add_special_tokens=False),
                              "label-first")

@@ -352,15 +352,23 @@ class _Branch:
 
 
 # -- calibration ---------------------------------------------------------------------------
+DENSITY_BAND = 0.2  # calibration keeps the dev density within +-20% of the reference's
+
+
 def calibrate_bias(scored: list[Scored], references: list[list[tuple[int, str]]],
-                   radius: int = 1, weight: float = 0.0) -> tuple[float, float]:
+                   radius: int = 1, weight: float = 0.0,
+                   band: float | None = DENSITY_BAND) -> tuple[float, float]:
     """The bias with the best placement F1 on ``scored`` sentences (dev): ``(bias, f1)``.
-    Ties go to the density nearest the reference's."""
+
+    With ``band``, only biases whose number of placements lies within ``band`` of the
+    reference's compete (when any does): the F1 optimum alone tends to under-place, as a
+    missed gesture costs less than a wrong one, and the paper's goal is the reference's
+    density. Ties go to the density nearest the reference's."""
     from semgest.retrieval.evaluate import placement_counts
 
     cuts = sorted({s.score(j, weight) for s in scored for j in s.chosen}, reverse=True)
     n_ref = sum(len(r) for r in references)
-    best = (-1.0, float("inf"), 0.0)
+    candidates = []  # (f1, distance from the reference's count, bias)
     for k, cut in enumerate(cuts):
         lower = cuts[k + 1] if k + 1 < len(cuts) else cut - 1.0
         bias = -(cut + lower) / 2  # opens every margin >= cut
@@ -369,16 +377,19 @@ def calibrate_bias(scored: list[Scored], references: list[list[tuple[int, str]]]
             placed = [(j, e.gesture_id) for j, e in select(s, bias, radius, weight)]
             tp += placement_counts(placed, ref)
             n_pred += len(placed)
-        f1 = 2 * tp / max(1, n_pred + n_ref)
-        key = (f1, -abs(n_pred - n_ref))
-        if key > (best[0], -best[1]):
-            best = (f1, abs(n_pred - n_ref), bias)
-    return best[2], max(0.0, best[0])
+        candidates.append((2 * tp / max(1, n_pred + n_ref), abs(n_pred - n_ref), bias))
+    if not candidates:
+        return 0.0, 0.0
+    inside = [c for c in candidates if band is not None and c[1] <= band * n_ref]
+    f1, _, bias = max(inside or candidates, key=lambda c: (c[0], -c[1]))
+    return bias, max(0.0, f1)
 
 
 def calibrate(scored: list[Scored], references: list[list[tuple[int, str]]], radius: int = 1,
-              weights=(0.0, 0.25, 0.5, 1.0)) -> tuple[float, float, float]:
-    """The ``(bias, weight, f1)`` with the best placement F1 on dev over ``weights``."""
-    best = max(((*calibrate_bias(scored, references, radius, w), w) for w in weights),
+              weights=(0.0, 0.25, 0.5, 1.0), band: float | None = DENSITY_BAND
+              ) -> tuple[float, float, float]:
+    """The ``(bias, weight, f1)`` with the best placement F1 on dev over ``weights``
+    (within the density ``band``, see :func:`calibrate_bias`)."""
+    best = max(((*calibrate_bias(scored, references, radius, w, band), w) for w in weights),
                key=lambda t: (t[1], -t[2]))
     return best[0], best[2], best[1]

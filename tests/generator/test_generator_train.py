@@ -44,16 +44,15 @@ def test_training_lowers_the_loss_and_writes_a_loadable_model(trained):
     assert tokens.body.shape == (2, 10)
 
 
-def test_the_exported_model_is_the_one_with_the_lowest_dev_loss(trained):
+def test_the_model_with_the_lowest_dev_loss_is_kept_beside_the_last(trained):
     dev = log(trained, "dev_loss")
     assert [r["step"] for r in dev] == [10, 20, 30, 40, 50, 60]  # tiny: eval_every 10
     best = min(dev, key=lambda r: r["dev_loss"])
-    exported = json.loads((trained / "config.json").read_text())
-    assert exported["step"] == best["step"]
-    assert exported["best_dev_loss"] == pytest.approx(best["dev_loss"])
-    if best["step"] != 60:  # the checkpoint keeps the last step for --resume
-        last = json.loads((trained / "checkpoint" / "trainer.json").read_text())["step"]
-        assert last == 60
+    kept = json.loads((trained / "best_dev" / "config.json").read_text())
+    assert kept["step"] == best["step"]
+    assert kept["best_dev_loss"] == pytest.approx(best["dev_loss"])
+    assert json.loads((trained / "config.json").read_text())["step"] == 60  # the export
+    GestureGenerator.from_pretrained(trained / "best_dev")  # loadable on its own
 
 
 def test_checkpoint_is_safetensors_and_json_only(trained):

@@ -68,9 +68,10 @@ class GeneratorTrainConfig(DictConfig):
     checkpoint_every: int = 500
     checkpoint_minutes: float = 5.0
     log_every: int = 10
-    # Every this many steps the dev clips' teacher-forced loss is logged, and the exported
-    # model is the one with the lowest so far (0: no dev loss, the last step is exported).
-    # The demo data is small enough to memorise; the last step is not the best model.
+    # Every this many steps the dev clips' teacher-forced loss is logged and the model with
+    # the lowest so far is kept in ``best_dev/`` (0: neither). The run still exports its
+    # last step: on the demo data the lowest dev loss comes long before the model times its
+    # strokes to the audio (issue 7's note), so dev loss is not the model to ship.
     eval_every: int = 250
     seed: int = 0
     threads: int = 1  # see semgest.tokenizer.config.TrainConfig.threads
@@ -93,8 +94,7 @@ PRESETS: dict[str, GeneratorPreset] = {
     # Matches the tokenizer's demo preset (R=4, N=256, d=4 at 60 fps: 15 tokens/s).
     "demo": GeneratorPreset(
         GeneratorConfig(codebooks=4, codebook_size=256, downsample=4, audio_lookahead=3,
-                        block_size=64, n_layer=4, n_head=4, n_embd=192, head_hidden=1,
-                        dropout=0.1),
+                        block_size=64, n_layer=4, n_head=4, n_embd=192, head_hidden=1),
         GeneratorTrainConfig(batch_size=16, max_steps=6000, learning_rate=1e-3,
                              warmup_steps=100, checkpoint_every=250),
     ),

@@ -57,6 +57,7 @@ from semgest.tokenizer.train import (
 )
 
 LOG_FILE = "train_log.jsonl"
+BEST_DEV_DIR = "best_dev"  # the model with the lowest dev loss so far
 SPLIT_FILE = "split.json"
 CACHE_DIR = "cache"
 TOKENIZER_FILES = ("config.json", "model.safetensors", "feature_stats.safetensors")
@@ -342,7 +343,7 @@ def train_generator(
     window = min(cfg.block_size, max(2, round(tcfg.clip_seconds * cfg.token_rate)))
     rows = [pair_rows(pairs[n], stats, cfg) for n in split["train"]]
     # Semantic fine-tuning reports its own before/after losses; plain runs track the dev
-    # loss and export the best model (GeneratorTrainConfig.eval_every).
+    # loss and keep the best model (GeneratorTrainConfig.eval_every).
     dev_rows = ([pair_rows(pairs[n], stats, cfg) for n in split["dev"]]
                 if ft is None and tcfg.eval_every > 0 else [])
     best = _exported_best(out_dir) if checkpoint is not None else {}
@@ -391,9 +392,8 @@ def train_generator(
     bar.close()
     if rank == 0:
         save_checkpoint(out_dir, gen, opt, state, {})
-        if not best:  # with a dev loss, the best model is already exported
-            gen.save_pretrained(out_dir, {"step": state.step,
-                                          "elapsed_seconds": state.elapsed_seconds})
+        gen.save_pretrained(out_dir, {"step": state.step,
+                                      "elapsed_seconds": state.elapsed_seconds})
         if ft is not None:
             from semgest.generator.finetune import finetune_report
 
@@ -408,7 +408,7 @@ def train_generator(
 def _track_dev_loss(model: GeneratorModel, dev_rows: list[np.ndarray], window: int,
                     gen: GestureGenerator, state: TrainState, best: dict[str, Any],
                     out_dir: Path, rank: int) -> dict[str, Any]:
-    """Log the dev loss; export the model when it is the lowest so far."""
+    """Log the dev loss; keep the model in ``best_dev/`` when it is the lowest so far."""
     loss = mean_across_ranks(dev_loss(model, dev_rows, window))
     if rank == 0:
         append_jsonl(out_dir / LOG_FILE, {"step": state.step, "dev_loss": loss})
@@ -417,13 +417,13 @@ def _track_dev_loss(model: GeneratorModel, dev_rows: list[np.ndarray], window: i
     best = {"best_dev_loss": loss, "step": state.step,
             "elapsed_seconds": round(state.elapsed_seconds, 2)}
     if rank == 0:
-        gen.save_pretrained(out_dir, best)
+        gen.save_pretrained(out_dir / BEST_DEV_DIR, best)
     return best
 
 
 def _exported_best(out_dir: Path) -> dict[str, Any]:
-    """The best dev loss of the model a resumed run has already exported, if any."""
-    config = out_dir / "config.json"
+    """The best dev loss a resumed run has already kept, if any."""
+    config = out_dir / BEST_DEV_DIR / "config.json"
     if not config.is_file():
         return {}
     meta = json.loads(config.read_text(encoding="utf-8"))

@@ -35,13 +35,15 @@ TARGETS = ["q_proj", "k_proj", "v_proj", "o_proj", "gate_proj", "up_proj", "down
 
 @dataclass
 class TrainConfig:
+    """The defaults are the packaged adapter's recipe (about 30 min on 2 CPU cores)."""
+
     epochs: float = 4.0
     batch_size: int = 8
     lr: float = 1e-3
-    rank: int = 16
-    alpha: int = 32
+    rank: int = 32
+    alpha: int = 64
     dropout: float = 0.05
-    max_minutes: float = 50.0
+    max_minutes: float = 65.0
     checkpoint_every: int = 20  # steps
     seed: int = 0
     scheme: str = "semantic"
@@ -50,7 +52,7 @@ class TrainConfig:
     # "lm": the whole annotated answer, for the sequential decoder
     objective: str = "decisions"
     answer_format: str = "label-first"  # the gesture's tokens (boundary.FORMATS)
-    lora_layers: float = 0.5  # the top fraction of layers that get LoRA (backward stops there)
+    lora_layers: float = 0.27  # the top fraction of layers that get LoRA (backward stops there)
     open_weight: float = 2.0  # weight of a boundary that opens a gesture (they are rare)
     save_dtype: str = "float16"  # the adapter as shipped
 

@@ -288,13 +288,26 @@ def _write_codes(path: Path, key: str, codes: list[str]) -> None:
         write_text_atomic(path, json.dumps({"key": key, "codes": codes}))
 
 
-def make_retriever(library=None, backend: str = "local", mode: str = "zero", model_dir=None,
+def default_mode(backend: str, library=None, model_dir=None) -> str:
+    """The mode when none is asked for: the local backend's best, ``finetuned``, when an
+    adapter is given or the packaged one fits (the default library), else ``few``; remote
+    chat models start zero-shot."""
+    if backend != "local":
+        return "zero"
+    if model_dir is not None or (library is None and default_adapter_dir() is not None):
+        return "finetuned"
+    return "few"
+
+
+def make_retriever(library=None, backend: str = "local", mode: str | None = None, model_dir=None,
                    *, bias: float = 0.0, base_url: str | None = None,
                    model_name: str | None = None, threshold: float | None = None,
                    rescore: bool = False, decoder: str = "boundary",
                    scheme: str = "semantic"):
     """The retriever for ``backend``; ``scheme`` numbers the library's identifiers for the
-    local zero/few-shot modes (a fine-tuned adapter brings its own)."""
+    local zero/few-shot modes (a fine-tuned adapter brings its own). ``mode=None``: see
+    :func:`default_mode`."""
+    mode = mode or default_mode(backend, library, model_dir)
     if backend == "local":
         return LocalRetriever(library, mode, model_dir, bias=bias, rescore=rescore,
                               decoder=decoder, scheme=scheme)
@@ -311,7 +324,7 @@ def make_retriever(library=None, backend: str = "local", mode: str = "zero", mod
 
 
 # -- entry functions for the CLI ---------------------------------------------------------
-def retrieve_command(text: str, *, library=None, backend: str = "local", mode: str = "zero",
+def retrieve_command(text: str, *, library=None, backend: str = "local", mode: str | None = None,
                      model_dir=None, as_json: bool = False, bias: float = 0.0,
                      base_url: str | None = None, model_name: str | None = None) -> str:
     """``semgest retrieve "text"``: the annotated transcript, or with ``as_json`` a JSON
@@ -324,8 +337,8 @@ def retrieve_command(text: str, *, library=None, backend: str = "local", mode: s
     return out.answer
 
 
-def train_command(library=None, out_dir="runs/retriever", *, max_minutes: float | None = 35.0,
-                  epochs: float = 5.0, scheme: str = "semantic", progress: bool = True,
+def train_command(library=None, out_dir="runs/retriever", *, max_minutes: float | None = None,
+                  epochs: float | None = None, scheme: str = "semantic", progress: bool = True,
                   corpus_path=None, calibrate: bool = True, **config) -> dict:
     """``semgest train retriever --library L -o DIR [--max-minutes M]``: LoRA-fine-tune
     SmolLM2 on the library's training split (its corpus + example sentences); resumes
@@ -334,12 +347,13 @@ def train_command(library=None, out_dir="runs/retriever", *, max_minutes: float 
     from semgest.retrieval.finetune import TrainConfig, train_lora
     from semgest.retrieval.local import load_base
 
+    given = {"epochs": epochs, "max_minutes": max_minutes}  # None: TrainConfig's default
+    config = {**{k: v for k, v in given.items() if v is not None}, **config}
     lib = resolve_library(library)
     catalog = catalog_from_library(lib, scheme)
     examples = examples_for(lib, "train", corpus_path)
     model, tokenizer = load_base()
-    config = TrainConfig(epochs=epochs, max_minutes=35.0 if max_minutes is None else max_minutes,
-                         scheme=scheme, **config)
+    config = TrainConfig(scheme=scheme, **config)
     extra = {"library": str(getattr(lib, "path", None) or "default"), "train_rows": len(examples),
              "catalog": [e.__dict__ for e in catalog.entries], "started": time.time()}
     state = train_lora(model, tokenizer, catalog, examples, out_dir, config=config,

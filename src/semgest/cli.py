@@ -335,7 +335,9 @@ def _retrieve(args: argparse.Namespace) -> None:
 def _add_backend_options(parser) -> None:
     parser.add_argument("--library", type=Path, help="library folder (default: shipped)")
     parser.add_argument("--backend", choices=["local", "openai", "embedding"], default="local")
-    parser.add_argument("--mode", choices=["zero", "few", "finetuned"], default="zero")
+    parser.add_argument("--mode", choices=["zero", "few", "finetuned"],
+                        help="default: finetuned with --model or the packaged adapter (shipped "
+                             "library), else few; zero for --backend openai")
     parser.add_argument("--model", type=Path, help="fine-tuned adapter folder")
     parser.add_argument("--bias", type=float, default=0.0, help="gesture density (logit bias)")
     parser.add_argument("--base-url", help="OpenAI-compatible endpoint (backend openai)")

@@ -38,3 +38,13 @@ def test_metrics():
     assert m["valid_identifier_rate"] == 0.5  # 2 exact of 4 tags
     assert abs(m["sentence_label_f1"] - (2 / 3 + 0) / 2) < 1e-9
     assert abs(m["latency_s_per_100_words"] - 1.0) < 1e-9
+
+
+def test_default_mode_is_the_best_that_fits(tmp_path):
+    from semgest.retrieval.retriever import default_adapter_dir, default_mode
+
+    assert default_mode("local", None, tmp_path) == "finetuned"  # an adapter is given
+    assert default_mode("local", tmp_path / "other_library") == "few"  # no adapter fits it
+    assert default_mode("openai") == "zero"
+    shipped = "finetuned" if default_adapter_dir() is not None else "few"
+    assert default_mode("local") == shipped

@@ -83,7 +83,7 @@ def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = T
 
 
 def eval_command(library=None, split: str = "test", *, backend: str = "local",
-                 mode: str = "zero", model_dir=None, bias: float = 0.0,
+                 mode: str | None = None, model_dir=None, bias: float = 0.0,
                  base_url: str | None = None, model_name: str | None = None,
                  limit: int | None = None, as_json: bool = True, progress: bool = False,
                  calibrate: bool = True) -> str:
@@ -94,8 +94,9 @@ def eval_command(library=None, split: str = "test", *, backend: str = "local",
     the zero-/few-shot local models' are fitted here (``calibrate``), a fine-tuned adapter
     brings the one fitted after its training; ``bias`` adds on top."""
     from semgest.retrieval.corpus import examples_for
-    from semgest.retrieval.retriever import make_retriever, resolve_library
+    from semgest.retrieval.retriever import default_mode, make_retriever, resolve_library
 
+    mode = mode or default_mode(backend, library, model_dir)
     lib = resolve_library(library)
     retriever = make_retriever(lib, backend, mode, model_dir, bias=bias, base_url=base_url,
                                model_name=model_name)

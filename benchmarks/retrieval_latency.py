@@ -7,7 +7,8 @@
 - ``boundary``: the boundary decoder on NEW_DIR, one ``retrieve`` per sentence (what the
   pipeline does), then ``retrieve_many`` over all sentences (batched), then the 150 words as
   one text; ``--free``: plain greedy ``generate`` of the 150 words (OLD_DIR's model).
-Rounds alternate between the configurations, so CPU contention hits them alike. One thread."""
+Rounds alternate between the configurations, so CPU contention hits them alike. One thread
+(``SEMGEST_THREADS=N`` gives the retrievers N)."""
 
 import json
 import statistics

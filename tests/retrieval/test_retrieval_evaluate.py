@@ -41,10 +41,11 @@ def test_metrics():
 
 
 def test_default_mode_is_the_best_that_fits(tmp_path):
-    from semgest.retrieval.retriever import default_adapter_dir, default_mode
+    from semgest.retrieval.retriever import default_adapter_dir, default_mode, resolve_library
 
     assert default_mode("local", None, tmp_path) == "finetuned"  # an adapter is given
     assert default_mode("local", tmp_path / "other_library") == "few"  # no adapter fits it
     assert default_mode("openai") == "zero"
     shipped = "finetuned" if default_adapter_dir() is not None else "few"
     assert default_mode("local") == shipped
+    assert default_mode("local", resolve_library(None)) == shipped  # the same, loaded

@@ -11,7 +11,9 @@ the spec and the audio feature version.
 
 Loop. Random windows of ``clip_seconds`` (4 s), AdamW, warm-up + cosine, progress bar with
 the loss, checkpoints of safetensors + JSON (weights, optimizer moments, RNG, step) that
-``resume=True`` continues, and ``max_minutes``. Data-parallel under ``torchrun`` (gloo on
+``resume=True`` continues, and ``max_minutes``. Every ``eval_every`` steps the dev clips'
+loss is logged and the lowest-loss model kept in ``best_dev/``; the run exports its last
+step. Data-parallel under ``torchrun`` (gloo on
 CPU, NCCL on GPUs) like the tokenizer, whose helpers it shares.
 """
 
@@ -346,7 +348,7 @@ def train_generator(
     # loss and keep the best model (GeneratorTrainConfig.eval_every).
     dev_rows = ([pair_rows(pairs[n], stats, cfg) for n in split["dev"]]
                 if ft is None and tcfg.eval_every > 0 else [])
-    best = _exported_best(out_dir) if checkpoint is not None else {}
+    best = _kept_best(out_dir) if checkpoint is not None else {}
     sampler = (ft.sampler(rows, window, tcfg.seed, rank) if ft is not None  # merge intervals
                else WindowSampler(rows, window, tcfg.seed, rank))
     model.train()
@@ -421,7 +423,7 @@ def _track_dev_loss(model: GeneratorModel, dev_rows: list[np.ndarray], window: i
     return best
 
 
-def _exported_best(out_dir: Path) -> dict[str, Any]:
+def _kept_best(out_dir: Path) -> dict[str, Any]:
     """The best dev loss a resumed run has already kept, if any."""
     config = out_dir / BEST_DEV_DIR / "config.json"
     if not config.is_file():

@@ -194,25 +194,6 @@ def split_rows(batch: torch.Tensor, levels: int):
     return prev, targets, batch[..., 2 * levels:-1], mask
 
 
-@torch.no_grad()
-def dev_loss(model: GeneratorModel, rows: list[np.ndarray], window: int) -> float:
-    """Teacher-forced cross-entropy over consecutive ``window``-step pieces of the dev
-    clips (eval mode: no dropout), weighted by their valid steps."""
-    was_training = model.training
-    model.eval()
-    total = count = 0.0
-    for clip in rows:
-        for start in range(0, len(clip) - 1, window):
-            piece = torch.from_numpy(clip[None, start:start + window])
-            prev, targets, audio, mask = split_rows(piece, model.cfg.levels)
-            steps = float(mask.sum())
-            if steps:
-                total += float(cross_entropy(model(prev, audio, targets), targets, mask)) * steps
-                count += steps
-    model.train(was_training)
-    return total / count if count else math.nan
-
-
 # -- checkpoints ----------------------------------------------------------------------------
 def load_checkpoint(path: Path, opt: torch.optim.Optimizer
                     ) -> tuple[GestureGenerator, TrainState]:
@@ -346,8 +327,7 @@ def train_generator(
     rows = [pair_rows(pairs[n], stats, cfg) for n in split["train"]]
     # Semantic fine-tuning reports its own before/after losses; plain runs track the dev
     # loss and keep the best model (GeneratorTrainConfig.eval_every).
-    dev_rows = ([pair_rows(pairs[n], stats, cfg) for n in split["dev"]]
-                if ft is None and tcfg.eval_every > 0 else [])
+    dev_pairs = [pairs[n] for n in split["dev"]] if ft is None and tcfg.eval_every > 0 else []
     best = _kept_best(out_dir) if checkpoint is not None else {}
     sampler = (ft.sampler(rows, window, tcfg.seed, rank) if ft is not None  # merge intervals
                else WindowSampler(rows, window, tcfg.seed, rank))
@@ -384,8 +364,8 @@ def train_generator(
                 append_jsonl(out_dir / LOG_FILE, record)
                 bar.set_postfix(loss=f"{record['loss']:.4f}")
         bar.update(1)
-        if dev_rows and state.step % tcfg.eval_every == 0:
-            best = _track_dev_loss(model, dev_rows, window, gen, state, best, out_dir, rank)
+        if dev_pairs and state.step % tcfg.eval_every == 0:
+            best = _track_dev_loss(gen, dev_pairs, state, best, out_dir, rank)
         due = (state.step % tcfg.checkpoint_every == 0
                or time.monotonic() - last_ckpt > 60 * tcfg.checkpoint_minutes)
         if due and rank == 0:
@@ -407,11 +387,14 @@ def train_generator(
     return out_dir
 
 
-def _track_dev_loss(model: GeneratorModel, dev_rows: list[np.ndarray], window: int,
-                    gen: GestureGenerator, state: TrainState, best: dict[str, Any],
-                    out_dir: Path, rank: int) -> dict[str, Any]:
-    """Log the dev loss; keep the model in ``best_dev/`` when it is the lowest so far."""
-    loss = mean_across_ranks(dev_loss(model, dev_rows, window))
+def _track_dev_loss(gen: GestureGenerator, dev_pairs: list[TokenPair], state: TrainState,
+                    best: dict[str, Any], out_dir: Path, rank: int) -> dict[str, Any]:
+    """Log the dev loss (the mean cross-entropy of :func:`token_metrics`, teacher-forced, no
+    dropout); keep the model in ``best_dev/`` when it is the lowest so far."""
+    from semgest.generator.evaluate import token_metrics  # evaluate imports this module
+
+    loss = mean_across_ranks(math.log(token_metrics(gen, dev_pairs)["perplexity_mean"]))
+    gen.model.train()
     if rank == 0:
         append_jsonl(out_dir / LOG_FILE, {"step": state.step, "dev_loss": loss})
     if not math.isfinite(loss) or loss >= best.get("best_dev_loss", math.inf):

@@ -443,14 +443,13 @@ def add_matches_as_variants(library_dir: str | Path, gesture_id: str, matches: S
     stroke; a window already added (same file and times) is skipped.
     """
     from semgest.library.inventory import INVENTORY_NAMES, Clip, save_inventory
-    from semgest.library.library import default_library_path, load_library
+    from semgest.library.library import default_library_path, is_default_library, load_library
     from semgest.motion.bvh import save_bvh
     from semgest.motion.retarget import load_motion, to_default
     from semgest.motion.skeletons import default_skeleton
 
     folder = Path(library_dir)
-    default = default_library_path().resolve()
-    if folder.resolve() == default or default in folder.resolve().parents:
+    if is_default_library(folder) or default_library_path().resolve() in folder.resolve().parents:
         raise SemgestError("the shipped default library is not changed in place; give a "
                            "user library folder (it is created as a copy)", folder)
     if not any((folder / n).is_file() for n in INVENTORY_NAMES):

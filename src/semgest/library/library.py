@@ -29,6 +29,20 @@ def default_library_path() -> Path:
     return DEFAULT_LIBRARY
 
 
+def is_default_library(library) -> bool:
+    """Whether ``library`` (None, a folder, its inventory file, or a loaded Library) is the
+    shipped one."""
+    if library is None:
+        return True
+    try:
+        folder = Path(getattr(library, "folder", library))
+    except TypeError:
+        return False
+    if folder.suffix in (".yaml", ".yml", ".json"):  # the inventory file itself
+        folder = folder.parent
+    return folder.resolve() == DEFAULT_LIBRARY.resolve()
+
+
 class Library:
     """Gestures by identifier, their clips as Motion, and each clip's stroke (seconds)."""
 

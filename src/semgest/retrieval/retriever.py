@@ -292,27 +292,14 @@ def default_mode(backend: str, library=None, model_dir=None) -> str:
     """The mode when none is asked for: the local backend's best, ``finetuned``, when an
     adapter is given or the packaged one fits (the default library), else ``few``; remote
     chat models start zero-shot."""
+    from semgest.library.library import is_default_library
+
     if backend != "local":
         return "zero"
-    if model_dir is not None or (_is_default_library(library)
+    if model_dir is not None or (is_default_library(library)
                                  and default_adapter_dir() is not None):
         return "finetuned"
     return "few"
-
-
-def _is_default_library(library) -> bool:
-    """None, the shipped library's folder, or that library loaded."""
-    from semgest.library.library import default_library_path
-
-    if library is None:
-        return True
-    try:
-        folder = Path(getattr(library, "folder", library))
-    except TypeError:
-        return False
-    if folder.suffix in (".yaml", ".yml", ".json"):  # the inventory file itself
-        folder = folder.parent
-    return folder.resolve() == default_library_path().resolve()
 
 
 def make_retriever(library=None, backend: str = "local", mode: str | None = None, model_dir=None,

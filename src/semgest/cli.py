@@ -545,8 +545,9 @@ def _add_edit_command(sub) -> None:
 def _data_synthetic(args: argparse.Namespace) -> None:
     from semgest.data.synthetic import build_synthetic_corpus
 
+    jitter = {} if args.silence_jitter is None else {"silence_jitter": args.silence_jitter}
     manifest = build_synthetic_corpus(args.output, speakers=args.speakers, share=args.share,
-                                      seed=args.seed, max_clips=args.max_clips)
+                                      seed=args.seed, max_clips=args.max_clips, **jitter)
     print(f"wrote {args.output}: {manifest['num_clips']} clips, "
           f"{manifest['total_seconds'] / 60:.1f} min of synthetic speech and motion")
 
@@ -561,6 +562,9 @@ def _add_data_commands(sub) -> None:
     syn.add_argument("--share", type=float, default=0.4,
                      help="fraction of the train sentences each speaker says")
     syn.add_argument("--seed", type=int, default=0)
+    syn.add_argument("--silence-jitter", type=float, metavar="S",
+                     help="spread in seconds of each clip's lead-in silence (half of it for "
+                     "pauses and the tail; default 1.5); 0: the same silences in every clip")
     syn.add_argument("--max-clips", type=int)
     syn.set_defaults(func=_data_synthetic)
 

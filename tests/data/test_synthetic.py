@@ -16,7 +16,14 @@ from semgest.data.procedural import (
     plan_gestures,
     procedural_motion,
 )
-from semgest.data.synthetic import build_synthetic_corpus, load_synthetic
+from semgest.data.synthetic import (
+    LEAD_S,
+    Silence,
+    build_synthetic_corpus,
+    load_synthetic,
+    make_speakers,
+    plan_clips,
+)
 from semgest.errors import SemgestError
 from semgest.motion.bvh import save_bvh
 from semgest.motion.skeletons import DEFAULT_JOINTS
@@ -171,10 +178,42 @@ def test_corpus_round_trip_through_the_reader(tmp_path):
         assert abs(clip.motion.seconds - clip.meta["seconds"]) < 0.05
     meta = json.loads((out / f"{clips[0].name}.meta.json").read_text())
     assert meta["beats"] and meta["gestures"]["strokes"] and meta["style"]["name"]
+    # The speech starts after the clip's own lead-in silence, and no beat comes before it.
+    lead = meta["silence"]["lead_s"]
+    assert clips[0].words[0].start >= lead - 1e-6 and min(meta["beats"]) > lead - 0.05
     # Resuming rebuilds nothing: complete clips are skipped.
     stamp = (out / f"{clips[0].name}.bvh").stat().st_mtime_ns
     build_synthetic_corpus(out, sentences, speakers=2, engine=engine, progress=False)
     assert (out / f"{clips[0].name}.bvh").stat().st_mtime_ns == stamp
+
+
+def test_silences_vary_per_clip_within_the_jitter_and_are_fixed_by_the_seed():
+    sentences = [f"Sentence number {k} is here." for k in range(60)]
+    speakers = make_speakers(2)
+    plans = plan_clips(sentences, speakers, seed=0, silence_jitter=1.5)
+    leads = [p.silence.lead_s for p in plans]
+    assert all(LEAD_S <= lead <= LEAD_S + 1.5 for lead in leads)
+    assert np.std(leads) > 0.2  # spread over the range, not one value
+    assert all(p.silence.tail_s > Silence().tail_s for p in plans)
+    again = plan_clips(sentences, speakers, seed=0, silence_jitter=1.5)
+    assert [p.silence for p in again] == [p.silence for p in plans]
+    fixed = plan_clips(sentences, speakers, seed=0, silence_jitter=0.0)
+    assert {p.silence for p in fixed} == {Silence()}
+    with pytest.raises(SemgestError, match="jitter"):
+        Silence.drawn(-1.0, seed=0)
+
+
+def test_clips_built_before_silences_varied_still_count_as_complete(tmp_path):
+    from semgest.data.synthetic import _plan_meta, clip_complete, clip_paths
+
+    plan = plan_clips(["Hello there."], make_speakers(1), seed=0)[0]
+    meta = _plan_meta(plan)
+    del meta["silence"]  # what older builds wrote
+    for path in clip_paths(tmp_path, plan.name).values():
+        path.write_text(json.dumps(meta))
+    assert clip_complete(tmp_path, plan)
+    jittered = plan_clips(["Hello there."], make_speakers(1), seed=0, silence_jitter=1.0)[0]
+    assert not clip_complete(tmp_path, jittered)  # other silences: rebuilt
 
 
 def test_reader_skips_clips_without_metadata(tmp_path):

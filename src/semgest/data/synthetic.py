@@ -12,6 +12,12 @@ there), plus ``manifest.json`` and a ``README.md`` that says the data is synthet
 Building resumes: complete clips are skipped. Read it with
 ``open_dataset("synthetic:DIR")`` or :func:`load_synthetic`.
 
+Silence varies per clip: the lead-in before the speech, the pauses between its sentences
+and the tail after it are drawn from the clip's seed (``silence_jitter`` seconds of spread;
+0 gives every clip the same). Without it the speech of every clip starts at the same
+time, and a generator could place its strokes from the clip's clock alone, without
+listening; with it only the audio says where the speech is.
+
 Pitch variety is cheap: the voice is synthesised slower by the pitch ratio and then
 resampled, which raises (or lowers) pitch and formants and restores the wanted rate.
 """
@@ -23,18 +29,20 @@ import json
 import os
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
 from semgest.audio.transcript import Word, Words
+from semgest.audio.tts import SENTENCE_PAUSE_S
 from semgest.data.procedural import SpeakerStyle, random_style
 from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path, write_text_atomic
 
 CLIP_MIN_S, CLIP_MAX_S = 4.0, 10.0
 LEAD_S, TAIL_S = 0.5, 0.8  # silence around the speech: room for preparation and retraction
+DEFAULT_SILENCE_JITTER_S = 1.5  # spread of the lead-in (half of it for pauses and the tail)
 SECONDS_PER_WORD = 0.36  # piper's joe voice at length scale 1, for grouping sentences
 DEFAULT_LENGTH_SCALES = (0.9, 1.0, 1.15)
 DEFAULT_PITCHES = (0.0, 2.0, -2.0, 3.0, -3.0)  # semitones, one per speaker in turn
@@ -56,11 +64,37 @@ class Speaker:
 
 
 @dataclass(frozen=True)
+class Silence:
+    """Seconds of silence before the speech, after each sentence, and after the speech."""
+
+    lead_s: float = LEAD_S
+    pause_s: float = SENTENCE_PAUSE_S  # the pause of plain synthesis
+    tail_s: float = TAIL_S
+
+    @classmethod
+    def drawn(cls, jitter_s: float, seed: int) -> Silence:
+        """The defaults plus up to ``jitter_s`` (lead-in) or half of it (pauses, tail)."""
+        if not 0.0 <= jitter_s <= 5.0:
+            raise SemgestError(f"silence jitter must be within 0 .. 5 s, got {jitter_s}")
+        if jitter_s == 0:
+            return cls()
+        lead, pause, tail = np.random.default_rng([seed, 5]).uniform(0.0, 1.0, 3)
+        base = cls()
+        return cls(round(base.lead_s + jitter_s * float(lead), 3),
+                   round(base.pause_s + 0.5 * jitter_s * float(pause), 3),
+                   round(base.tail_s + 0.5 * jitter_s * float(tail), 3))
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
 class ClipPlan:
     name: str
     speaker: Speaker
     sentences: tuple[str, ...]
     seed: int
+    silence: Silence = Silence()
 
 
 def train_sentences() -> list[str]:
@@ -103,10 +137,11 @@ def group_sentences(sentences: list[str], length_scale: float, rng: np.random.Ge
     return groups
 
 
-def plan_clips(sentences: list[str], speakers: list[Speaker], seed: int, share: float = 1.0
-               ) -> list[ClipPlan]:
+def plan_clips(sentences: list[str], speakers: list[Speaker], seed: int, share: float = 1.0,
+               silence_jitter: float = 0.0) -> list[ClipPlan]:
     """Each speaker says a ``share`` of the sentences (each sentence at least one speaker),
-    in order, grouped into clips differently per speaker; all fixed by the seed."""
+    in order, grouped into clips differently per speaker, with silences drawn per clip
+    (module doc); all fixed by the seed."""
     if not 0.0 < share <= 1.0:
         raise SemgestError(f"share must be in (0, 1], got {share}")
     n = len(speakers)
@@ -116,8 +151,9 @@ def plan_clips(sentences: list[str], speakers: list[Speaker], seed: int, share: 
         rng = np.random.default_rng([seed, 11, k])
         said = [s for i, s in enumerate(sentences) if i % n == k or rng.random() < extra]
         for i, group in enumerate(group_sentences(said, speaker.length_scale, rng)):
-            plans.append(ClipPlan(f"{speaker.name}_{i:04d}", speaker, group,
-                                  _clip_seed(seed, speaker.name, i)))
+            clip_seed = _clip_seed(seed, speaker.name, i)
+            plans.append(ClipPlan(f"{speaker.name}_{i:04d}", speaker, group, clip_seed,
+                                  Silence.drawn(silence_jitter, clip_seed)))
     return plans
 
 
@@ -127,28 +163,29 @@ def _clip_seed(seed: int, speaker: str, index: int) -> int:
 
 # -- speech --------------------------------------------------------------------------------------
 def speak(sentences: tuple[str, ...], length_scale: float, pitch_semitones: float = 0.0,
-          engine: str = "auto") -> tuple[np.ndarray, int, Words]:
+          engine: str = "auto", silence: Silence = Silence()
+          ) -> tuple[np.ndarray, int, Words]:
     """The sentences as one utterance with silence around it: audio, rate, word times.
 
     Each sentence is synthesised on its own, so synthesis runs on one thread.
     """
-    from semgest.audio.tts import SENTENCE_PAUSE_S, iter_speech
+    from semgest.audio.tts import iter_speech
 
     ratio = 2.0 ** (pitch_semitones / 12.0)
     chunks, words, sr = [], [], None
-    t = LEAD_S
+    t = silence.lead_s
     for sentence in sentences:
         for piece in iter_speech(sentence, engine, length_scale * ratio):
             sr = piece.sample_rate
             if not chunks:
-                chunks.append(np.zeros(round(LEAD_S * sr * ratio), np.float32))
+                chunks.append(np.zeros(round(silence.lead_s * sr * ratio), np.float32))
             words += [Word(w.word, t + w.start / ratio, t + w.end / ratio) for w in piece.words]
-            pause = np.zeros(round(SENTENCE_PAUSE_S * sr * ratio), np.float32)
+            pause = np.zeros(round(silence.pause_s * sr * ratio), np.float32)
             chunks += [piece.audio.astype(np.float32), pause]
             t += (len(piece.audio) + len(pause)) / (sr * ratio)
     if sr is None:
         raise SemgestError("nothing to synthesise: the sentences are empty")
-    chunks.append(np.zeros(round(TAIL_S * sr * ratio), np.float32))
+    chunks.append(np.zeros(round(silence.tail_s * sr * ratio), np.float32))
     audio = np.concatenate(chunks)
     if ratio != 1.0:  # played back faster by `ratio`: higher pitch, the rate asked for
         import librosa
@@ -180,12 +217,15 @@ def _plan_meta(plan: ClipPlan) -> dict:
     return {"sentences": list(plan.sentences), "seed": plan.seed,
             "length_scale": plan.speaker.length_scale,
             "pitch_semitones": plan.speaker.pitch_semitones,
-            "style": plan.speaker.style.to_json()}
+            "style": plan.speaker.style.to_json(), "silence": plan.silence.to_json()}
 
 
 def _plan_fingerprint(meta: dict) -> str:
     keys = ("sentences", "seed", "length_scale", "pitch_semitones", "style")
-    return json.dumps({k: meta.get(k) for k in keys}, sort_keys=True)
+    fingerprint = {k: meta.get(k) for k in keys}
+    # Clips built before silences varied had the default silence and say nothing of it.
+    fingerprint["silence"] = meta.get("silence", Silence().to_json())
+    return json.dumps(fingerprint, sort_keys=True)
 
 
 def build_clip(out_dir: Path, plan: ClipPlan, engine: str = "auto") -> dict:
@@ -198,7 +238,7 @@ def build_clip(out_dir: Path, plan: ClipPlan, engine: str = "auto") -> dict:
 
     paths = clip_paths(out_dir, plan.name)
     audio, sr, words = speak(plan.sentences, plan.speaker.length_scale,
-                             plan.speaker.pitch_semitones, engine)
+                             plan.speaker.pitch_semitones, engine, plan.silence)
     with atomic_path(paths["wav"]) as tmp:
         sf.write(tmp, np.clip(audio, -1.0, 1.0), sr, subtype="PCM_16", format="WAV")
     words.save_json(paths["words"])
@@ -235,12 +275,14 @@ def check_writable(out_dir: Path) -> None:
 def build_synthetic_corpus(out_dir: str | Path, sentences: list[str] | None = None, *,
                            speakers: int = 3, length_scales=DEFAULT_LENGTH_SCALES,
                            pitches=DEFAULT_PITCHES, share: float = 1.0, seed: int = 0,
+                           silence_jitter: float = DEFAULT_SILENCE_JITTER_S,
                            engine: str = "auto",
                            max_clips: int | None = None, progress: bool = True) -> dict:
     """Build (or finish building) a synthetic co-speech corpus in ``out_dir``.
 
     ``sentences`` default to the annotated corpus's train split. Each speaker says a
-    ``share`` of them (all by default), grouped into 4-10 s clips. Returns the manifest
+    ``share`` of them (all by default), grouped into 4-10 s clips of speech, with
+    silences drawn per clip within ``silence_jitter`` seconds (module doc). Returns the manifest
     (also written to ``manifest.json``). Raises :class:`SemgestError` for no sentences,
     no speech engine, or a folder that cannot be written.
     """
@@ -256,7 +298,7 @@ def build_synthetic_corpus(out_dir: str | Path, sentences: list[str] | None = No
     check_writable(out_dir)
     engine = pick_engine(engine)
     voices = make_speakers(speakers, length_scales, pitches, seed)
-    plans = plan_clips(sentences, voices, seed, share)[:max_clips]
+    plans = plan_clips(sentences, voices, seed, share, silence_jitter)[:max_clips]
     write_text_atomic(out_dir / README, readme_text(out_dir))
     started, metas = time.monotonic(), []
     bar = tqdm(plans, desc="synthetic clips", unit="clip", disable=not progress)
@@ -269,6 +311,7 @@ def build_synthetic_corpus(out_dir: str | Path, sentences: list[str] | None = No
         bar.set_postfix(speech_min=f"{sum(m['seconds'] for m in metas) / 60:.1f}")
     manifest = _manifest(metas, voices, seed, engine, time.monotonic() - started)
     manifest["share"] = share
+    manifest["silence_jitter_s"] = silence_jitter
     write_text_atomic(out_dir / MANIFEST, json.dumps(manifest, indent=1) + "\n")
     return manifest
 

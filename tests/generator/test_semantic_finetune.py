@@ -166,6 +166,13 @@ def test_finetuning_lowers_the_merge_loss_and_reports_plain_loss(tmp_path, base_
     assert losses["plain_dev"]["clips"] == len(base.meta["split"]["dev"]) > 0
     assert np.isfinite([losses["plain_dev"]["before"], losses["plain_dev"]["after"]]).all()
     assert report["pairs"] == len(SENTENCES)
+    # Free generation's timing on the same plain clips, before and after.
+    timing = report["beat_align_plain_dev"]
+    for when in ("before", "after"):
+        assert timing[when]["beat_align_clips"]["generated"] > 0
+        assert 0.0 <= timing[when]["beat_align_generated"] <= 1.0
+    assert timing["before"]["beat_align_ground_truth"] == timing["after"][
+        "beat_align_ground_truth"]
     tuned = GestureGenerator.from_pretrained(tmp_path / "ft")
     np.testing.assert_array_equal(tuned.audio_stats.mean, base.audio_stats.mean)  # not refit
     assert tuned.meta["finetune"]["init_from"] == str(base_dir)

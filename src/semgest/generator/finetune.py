@@ -29,8 +29,10 @@ phases on a slow machine (sentences come in a seeded random order, so a cut keep
 sample). At the end,
 :func:`finetune_report` measures, for the base and the fine-tuned weights alike, the
 cross-entropy on the base's plain dev clips (is the rhythmic behaviour kept?) and on the
-merge intervals of the train and the held-out semantic sentences; it is written to
-``finetune_report.json`` in the run folder.
+merge intervals of the train and the held-out semantic sentences, and the BeatAlign of
+each one's free generation on those plain dev clips (``beat_align_plain_dev``). The loss
+alone can miss a change of timing: teacher forcing always sees the true motion so far,
+while generation builds on its own. It is written to ``finetune_report.json``.
 
 What the loss sees. Within a merge interval the inputs are the merged codes (teacher
 forcing), so the first stroke step is predicted from rhythmic context and the audio, the
@@ -626,6 +628,7 @@ def finetune_report(setup: FinetuneSetup, tuned: GestureGenerator, out_dir: Path
         "init_from": str(setup.base_dir), "plain_data": data,
         "loss_unit": "nats per code (mean over the 2R levels)",
         "losses": losses,
+        "beat_align_plain_dev": _plain_beat_align(setup, tuned, data, plain),
         **{k: v for k, v in setup.meta["finetune"].items() if k != "semantic_split"},
         "train": {"steps": steps, "max_steps": setup.train.max_steps,
                   "learning_rate": setup.train.learning_rate,
@@ -635,6 +638,19 @@ def finetune_report(setup: FinetuneSetup, tuned: GestureGenerator, out_dir: Path
     }
     write_text_atomic(out_dir / REPORT_FILE, json.dumps(report, indent=1) + "\n")
     return report
+
+
+def _plain_beat_align(setup: FinetuneSetup, tuned: GestureGenerator, data: str | None,
+                      plain: list[TokenPair]) -> dict[str, Any] | None:
+    """Free-running BeatAlign (generated, ground truth, shuffled audio) of the base and of
+    ``tuned`` on the plain dev clips, sampling seed 0; None without plain dev clips."""
+    from semgest.generator.evaluate import beat_align_metrics, clip_audio_paths
+
+    if not plain or not data:
+        return None
+    wavs = clip_audio_paths(data)
+    return {name: beat_align_metrics(gen, setup.tokenizer_dir, plain, wavs)
+            for name, gen in (("before", setup.base), ("after", tuned))}
 
 
 __all__ = ["REPORT_FILE", "Sentence", "SpeechCache", "build_semantic_pairs", "finetune_report",

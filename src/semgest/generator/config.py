@@ -70,8 +70,8 @@ class GeneratorTrainConfig(DictConfig):
     log_every: int = 10
     # Every this many steps the dev clips' teacher-forced loss is logged and the model with
     # the lowest so far is kept in ``best_dev/`` (0: neither). The run still exports its
-    # last step: on the demo data the lowest dev loss comes long before the model times its
-    # strokes to the audio (issue 7's note), so dev loss is not the model to ship.
+    # last step: teacher-forced loss does not see stroke timing (on the small old demo
+    # corpus its minimum came long before the model timed its strokes; issue 7's note).
     eval_every: int = 250
     seed: int = 0
     threads: int = 1  # see semgest.tokenizer.config.TrainConfig.threads

@@ -258,7 +258,8 @@ def _train_generator(args: argparse.Namespace) -> None:
     if args.finetune_semantic:
         if args.init_from is None:
             raise SemgestError("--finetune-semantic needs --init-from BASE_GENERATOR_DIR")
-        options = {"plain_mix": args.plain_mix, "max_sentences": args.max_sentences}
+        options = {"plain_mix": args.plain_mix, "keep_weight": args.keep_weight,
+                   "max_sentences": args.max_sentences}
         out = train_generator(None, args.tokenizer, args.output, resume=args.resume,
                               max_minutes=args.max_minutes, seed=args.seed,
                               finetune_semantic=True, library=args.library,
@@ -369,6 +370,9 @@ def _add_training_commands(sub) -> None:
     gen.add_argument("--library", type=Path, help="gesture library (default: shipped)")
     gen.add_argument("--plain-mix", type=float,
                      help="share of plain windows per batch (default 0.125; 0 = the paper)")
+    gen.add_argument("--keep-weight", type=float,
+                     help="weight of the KL to the base's predictions around the strokes "
+                          "(default 4; 0 = the paper's merge-interval loss only)")
     gen.add_argument("--max-sentences", type=int, help="annotated sentences to speak")
     gen.add_argument("--preset", choices=["tiny", "demo", "paper"], default="demo")
     gen.add_argument("-o", "--output", type=Path, required=True)

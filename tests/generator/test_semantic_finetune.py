@@ -26,7 +26,7 @@ from semgest.generator.finetune import (
     rhythmic_codes,
     weights_hash,
 )
-from semgest.generator.train import CACHE_DIR, pair_rows, train_generator
+from semgest.generator.train import CACHE_DIR, is_target, pair_rows, train_generator
 from semgest.library import load_library
 from semgest.library.tokens import TokenLibrary
 from semgest.tokenizer import GestureTokenizer
@@ -130,7 +130,7 @@ def test_only_merge_interval_steps_are_valid_and_hold_the_stroke_codes(setup, to
         np.testing.assert_array_equal(pair.codes[:, ~expected_valid],
                                       rhythm[:, :len(expected_valid)][:, ~expected_valid])
         rows = pair_rows(pair, ft.base.audio_stats, ft.base.config)
-        np.testing.assert_array_equal(rows[:-1, -1] > 0.5, expected_valid)
+        np.testing.assert_array_equal(is_target(rows[:-1, -1]), expected_valid)
     assert placed == ft.pairs.gestures == 7
 
 
@@ -166,6 +166,8 @@ def test_finetuning_lowers_the_merge_loss_and_reports_plain_loss(tmp_path, base_
     assert losses["plain_dev"]["clips"] == len(base.meta["split"]["dev"]) > 0
     assert np.isfinite([losses["plain_dev"]["before"], losses["plain_dev"]["after"]]).all()
     assert report["pairs"] == len(SENTENCES)
+    drift = report["context_kl_merge_dev"]  # the rhythm around the held-out strokes
+    assert drift["steps"] > 0 and 0.0 <= drift["kl"] < float("inf")
     # Free generation's timing on the same plain clips, before and after.
     timing = report["beat_align_plain_dev"]
     for when in ("before", "after"):
@@ -219,7 +221,128 @@ def test_plain_mix_adds_whole_plain_windows_to_each_batch(setup, base_dir):
     rows = [pair_rows(ft.pairs.pairs[n], ft.base.audio_stats, ft.base.config)
             for n in ft.split["train"]]
     batch = mixed.sampler(rows, 16, seed=0).batch(8, step=3)
-    valid = batch[..., -1] > 0.5
+    valid = is_target(batch[..., -1])
     assert valid[6:].all()  # 2 plain windows: every step counts
     stroke = ft.pairs.pairs["sem-a"].meta["gestures"][0]
     assert (valid[:6].sum(axis=1) >= stroke["end_step"] - stroke["start_step"]).all()
+
+
+def test_context_steps_are_the_real_non_target_steps_of_semantic_windows(setup):
+    import torch
+
+    from semgest.generator.train import context_mask
+
+    ft, _ = setup
+    pair = ft.pairs.pairs["sem-a"]
+    rows = torch.from_numpy(pair_rows(pair, ft.base.audio_stats, ft.base.config))
+    context = context_mask(rows[None])[0].numpy()
+    np.testing.assert_array_equal(context[:-1], ~pair.valid)
+    assert not context[-1]  # the padding row is neither target nor context
+    plain = pair_rows(replace_valid(pair, None), ft.base.audio_stats, ft.base.config)
+    assert not context_mask(torch.from_numpy(plain)[None]).any()
+
+
+def replace_valid(pair, valid):
+    from dataclasses import replace
+
+    return replace(pair, valid=valid)
+
+
+def test_keep_loss_is_zero_for_the_base_and_grows_as_the_model_drifts(setup):
+    import copy
+
+    import torch
+
+    from semgest.generator.train import split_rows
+
+    ft, _ = setup
+    rows = [pair_rows(ft.pairs.pairs[n], ft.base.audio_stats, ft.base.config)
+            for n in ft.split["train"]]
+    batch = torch.from_numpy(ft.sampler(rows, 16, seed=0).batch(4, step=1))
+    prev, targets, audio, _ = split_rows(batch, ft.base.config.levels)
+    model = copy.deepcopy(ft.base.model).eval()
+    same = ft.keep_loss(batch, model(prev, audio, targets)).detach()
+    assert float(same) == pytest.approx(0, abs=1e-5)
+    with torch.no_grad():
+        for p in model.parameters():
+            p.add_(0.05 * torch.randn_like(p))
+    logits = model(prev, audio, targets)
+    drift = ft.keep_loss(batch, logits)
+    assert float(drift.detach()) > 1e-3
+    drift.backward()  # a training signal for the tuned model, none for the frozen base
+    assert any(p.grad is not None for p in model.parameters())
+    assert all(p.grad is None for p in ft.base.model.parameters())
+
+
+@pytest.fixture(scope="module")
+def long_window_base(tmp_path_factory, tokenizer_dir):
+    """A tiny base whose 2 s training windows hold rhythm around a 1 s stroke (the tiny
+    preset's 1 s windows hold nothing but the stroke)."""
+    from dataclasses import replace
+
+    from semgest.generator import config
+
+    tiny = config.PRESETS["tiny"]
+    out = tmp_path_factory.mktemp("long-base")
+    mp = pytest.MonkeyPatch()
+    mp.setitem(config.PRESETS, "tiny", replace(
+        tiny, model=replace(tiny.model, block_size=32),
+        train=replace(tiny.train, clip_seconds=2.0)))
+    try:
+        train_generator("fakepairs:unused", tokenizer_dir, out, "tiny", max_steps=20,
+                        progress=False)
+    finally:
+        mp.undo()
+    return out
+
+
+def test_keep_weight_holds_the_base_predictions_around_the_strokes(tmp_path, long_window_base,
+                                                                    token_cache):
+    import torch
+
+    from semgest.generator.train import split_rows
+
+    base = GestureGenerator.from_pretrained(long_window_base)
+    speech = speech_cache(tmp_path / "tts", base.config.token_rate)
+    drift = {}
+    for keep in (0.0, 8.0):
+        out = tmp_path / f"keep{keep:g}"
+        train_generator(None, None, out, finetune_semantic=True, init_from=long_window_base,
+                        max_steps=30, progress=False,
+                        finetune_options={"sentences": SENTENCES, "speech": speech,
+                                          "learning_rate": 3e-3, "plain_mix": 0.0,
+                                          "keep_weight": keep})
+        tuned = GestureGenerator.from_pretrained(out).model.eval()
+        ft = prepare_finetune(long_window_base, None, None, out, sentences=SENTENCES,
+                              speech=speech, progress=False, plain_mix=0.0)
+        window = base.config.block_size
+        batch = torch.from_numpy(np.stack(
+            [pair_rows(p, base.audio_stats, base.config)[:window]
+             for p in ft.pairs.pairs.values() if p.codes.shape[1] >= window]))
+        assert context_steps(batch) > 0
+        prev, targets, audio, _ = split_rows(batch, base.config.levels)
+        with torch.no_grad():
+            drift[keep] = float(ft.keep_loss(batch, tuned(prev, audio, targets)))
+        assert json.loads((out / "config.json").read_text())["finetune"]["keep_weight"] == keep
+    assert drift[8.0] < 0.5 * drift[0.0], drift
+
+
+def context_steps(batch) -> int:
+    from semgest.generator.train import context_mask
+
+    return int(context_mask(batch).sum())
+
+
+def test_cli_passes_the_finetune_weights(tmp_path, monkeypatch):
+    from semgest import cli
+    from semgest.generator import train
+
+    seen = {}
+    monkeypatch.setattr(train, "train_generator",
+                        lambda *a, **kw: seen.update(kw) or tmp_path)
+    assert cli.main(["train", "generator", "--finetune-semantic", "--init-from", "base",
+                     "-o", str(tmp_path), "--keep-weight", "2.5", "--plain-mix", "0"]) == 0
+    assert seen["finetune_options"] == {"keep_weight": 2.5, "plain_mix": 0.0}
+    assert cli.main(["train", "generator", "--finetune-semantic", "--init-from", "base",
+                     "-o", str(tmp_path)]) == 0
+    assert seen["finetune_options"] == {}  # the defaults of prepare_finetune

@@ -24,14 +24,23 @@ refitted), at a tenth of the base's learning rate, in the ordinary loop of
 each hold a whole merge interval (:class:`StrokeWindowSampler`); with ``plain_mix`` (default
 1/8, :data:`PLAIN_MIX`; 0 is the paper's merge-intervals-only loss) that share of every
 batch are windows of the base's own plain training clips, with all steps counted, which
-anchors the rhythmic behaviour. ``build_minutes`` and ``max_minutes`` bound the two
-phases on a slow machine (sentences come in a seeded random order, so a cut keeps a fair
-sample). At the end,
+anchors the rhythmic behaviour. With ``keep_weight`` (default 4, :data:`KEEP_WEIGHT`; 0 is
+the paper's loss), the loss also holds the KL divergence from the frozen base's predictions
+to the model's on the *context* steps of the semantic windows, the base's own rhythm around
+each stroke. Without it, free generation on plain clips lost about 0.1 BeatAlign in every
+setting tried, even where the teacher-forced plain loss did not move: the strokes were
+learnt in contexts of the model's own rhythm, the very contexts that free generation builds
+on, and only there did the predictions drift.
+
+``build_minutes`` and ``max_minutes`` bound the two phases on a slow machine (sentences
+come in a seeded random order, so a cut keeps a fair sample). At the end,
 :func:`finetune_report` measures, for the base and the fine-tuned weights alike, the
 cross-entropy on the base's plain dev clips (is the rhythmic behaviour kept?) and on the
-merge intervals of the train and the held-out semantic sentences, and the BeatAlign of
-each one's free generation on those plain dev clips (``beat_align_plain_dev``). The loss
-alone can miss a change of timing: teacher forcing always sees the true motion so far,
+merge intervals of the train and the held-out semantic sentences; the drift of the tuned
+predictions from the base's on the context steps of the held-out sentences
+(``context_kl_merge_dev``); and the BeatAlign of each one's free generation on those plain
+dev clips (``beat_align_plain_dev``). The plain loss alone can miss a change of timing:
+teacher forcing always sees the true motion so far,
 while generation builds on its own. It is written to ``finetune_report.json``.
 
 What the loss sees. Within a merge interval the inputs are the merged codes (teacher
@@ -62,6 +71,8 @@ from semgest.generator.generator import GestureGenerator, tokens_to_codes
 from semgest.generator.train import (
     CACHE_DIR,
     TokenPair,
+    context_mask,
+    is_target,
     load_pairs,
     pair_rows,
     pairs_cache_file,
@@ -81,6 +92,11 @@ SEMANTIC_DEV = 40  # held-out semantic sentences (by a seeded shuffle) for the r
 # trains on the merge intervals only (0.0); a little plain replay keeps the rhythmic
 # behaviour (on our stand-in base, 0.0 raised the plain dev loss by 12% in 127 steps).
 PLAIN_MIX = 0.125
+# Weight of the KL term that keeps the base's predictions on the context steps of the
+# semantic windows (0: the paper's loss, merge intervals only). On the packaged base, free
+# BeatAlign fell 0.815 -> 0.687 at 0 and only to 0.787 at 4 (three sampling seeds); 8 and 16
+# kept no more time and learnt the strokes less (issue 7's note).
+KEEP_WEIGHT = 4.0
 
 TTSFn = Callable[[str, Path], Words]  # (text, wav path) -> the words with times
 AnalyseFn = Callable[[Path, float], "tuple[np.ndarray, np.ndarray, float]"]
@@ -364,8 +380,8 @@ class StrokeWindowSampler(WindowSampler):
 
     def __init__(self, clips: list[np.ndarray], length: int, seed: int, rank: int = 0):
         super().__init__(clips, length, seed, rank)
-        self.starts = [self._starts(c[:, -1] > 0.5, len(c)) for c in clips]
-        counts = np.array([len(valid_runs(c[:, -1] > 0.5)) for c in clips], dtype=np.float64)
+        self.starts = [self._starts(is_target(c[:, -1]), len(c)) for c in clips]
+        counts = np.array([len(valid_runs(is_target(c[:, -1]))) for c in clips], dtype=np.float64)
         if counts.sum() == 0:
             raise SemgestError("no training pair has a merge interval")
         self.weights = counts / counts.sum()
@@ -418,6 +434,22 @@ class FinetuneSetup:
     meta: dict[str, Any]
     plain_mix: float = 0.0
     plain_train: list[TokenPair] = field(default_factory=list)
+    keep_weight: float = 0.0
+
+    def keep_loss(self, batch: torch.Tensor, logits: torch.Tensor) -> torch.Tensor:
+        """KL from the frozen base's predictions to ``logits`` on the batch's context steps
+        (a semantic pair's rhythm outside its merge intervals: the base's own samples, the
+        kind of context free generation builds on)."""
+        from semgest.generator.model import kl_to_teacher
+
+        mask = context_mask(batch)
+        if not mask.any():
+            return logits.new_zeros(())
+        prev, targets, audio, _ = split_rows(batch, self.base.config.levels)
+        self.base.model.eval()
+        with torch.no_grad():
+            teacher = self.base.model(prev, audio, targets)
+        return kl_to_teacher(logits, teacher, mask)
 
     def sampler(self, rows: list[np.ndarray], window: int, seed: int, rank: int = 0
                 ) -> StrokeWindowSampler | MixedSampler:
@@ -471,7 +503,8 @@ def resolve_tokenizer(base_dir: Path, base: GestureGenerator, tokenizer: str | P
 def prepare_finetune(init_from: str | Path, tokenizer: str | Path | None, library,
                      out_dir: Path, *, seed: int | None = None, max_steps: int | None = None,
                      learning_rate: float | None = None, plain_mix: float = PLAIN_MIX,
-                     examples: bool = True, max_sentences: int | None = None,
+                     keep_weight: float = KEEP_WEIGHT, examples: bool = True,
+                     max_sentences: int | None = None,
                      build_minutes: float | None = None,
                      sentences: Sequence[Sentence] | None = None,
                      speech: SpeechCache | None = None, progress: bool = True
@@ -520,10 +553,11 @@ def prepare_finetune(init_from: str | Path, tokenizer: str | Path | None, librar
                      "voice": speech.voice, "sentences": built.sentences,
                      "pairs": len(built.pairs), "gestures": built.gestures,
                      "dropped": len(built.dropped), "plain_mix": plain_mix,
+                     "keep_weight": keep_weight,
                      "plain_train_clips": len(plain_train), "semantic_split": split},
     }
     return FinetuneSetup(base, base_dir, tok_dir, tcfg, built, split, meta, plain_mix,
-                         plain_train)
+                         plain_train, keep_weight)
 
 
 # -- the report ----------------------------------------------------------------------------------
@@ -565,6 +599,33 @@ def masked_loss(gen: GestureGenerator, pairs: Sequence[TokenPair], window: int
     if steps == 0:
         return {"loss": float("nan"), "steps": 0}
     return {"loss": total / (steps * cfg.levels), "steps": steps}
+
+
+@torch.no_grad()
+def context_kl(tuned: GestureGenerator, base: GestureGenerator, pairs: Sequence[TokenPair],
+               window: int) -> dict[str, float]:
+    """KL(base || tuned) per code on the context steps (outside the merge intervals) of
+    semantic ``pairs``, teacher-forced over consecutive windows: how far fine-tuning moved
+    the predictions in the rhythm around the strokes."""
+    from semgest.generator.model import kl_to_teacher
+
+    was_training = tuned.model.training
+    tuned.model.eval()
+    base.model.eval()
+    total, steps = 0.0, 0
+    for pair in pairs:
+        rows = torch.from_numpy(pair_rows(pair, tuned.audio_stats, tuned.config)[:-1])
+        for start in range(0, len(rows), window):
+            batch = rows[None, start:start + window]
+            mask = context_mask(batch)
+            if not mask.any():
+                continue
+            prev, targets, audio, _ = split_rows(batch, tuned.config.levels)
+            kl = kl_to_teacher(tuned.model(prev, audio, targets),
+                               base.model(prev, audio, targets), mask)
+            total, steps = total + float(kl) * int(mask.sum()), steps + int(mask.sum())
+    tuned.model.train(was_training)
+    return {"kl": total / steps if steps else float("nan"), "steps": steps}
 
 
 def plain_pairs(base: GestureGenerator, base_dir: Path, tokenizer_dir: Path,
@@ -628,6 +689,7 @@ def finetune_report(setup: FinetuneSetup, tuned: GestureGenerator, out_dir: Path
         "init_from": str(setup.base_dir), "plain_data": data,
         "loss_unit": "nats per code (mean over the 2R levels)",
         "losses": losses,
+        "context_kl_merge_dev": context_kl(tuned, setup.base, sets["merge_dev"], window),
         "beat_align_plain_dev": _plain_beat_align(setup, tuned, data, plain),
         **{k: v for k, v in setup.meta["finetune"].items() if k != "semantic_split"},
         "train": {"steps": steps, "max_steps": setup.train.max_steps,

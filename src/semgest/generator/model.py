@@ -168,3 +168,13 @@ def cross_entropy(logits: torch.Tensor, targets: torch.Tensor,
         return losses.mean()
     m = mask[..., None].to(losses.dtype).expand_as(losses)
     return (losses * m).sum() / m.sum().clamp_min(1)
+
+
+def kl_to_teacher(logits: torch.Tensor, teacher_logits: torch.Tensor, mask: torch.Tensor
+                  ) -> torch.Tensor:
+    """KL(teacher || model) per code, mean over all levels and the ``mask`` ``[B, T]`` steps;
+    logits ``[B, T, 2R, N]``."""
+    kl = F.kl_div(F.log_softmax(logits, -1), F.log_softmax(teacher_logits, -1),
+                  log_target=True, reduction="none").sum(-1)  # [B, T, 2R]
+    m = mask[..., None].to(kl.dtype).expand_as(kl)
+    return (kl * m).sum() / m.sum().clamp_min(1)

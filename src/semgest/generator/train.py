@@ -170,17 +170,24 @@ def load_pairs(data: str, tokenizer_dir: str | Path, cache_dir: Path | None,
     return pairs
 
 
+# The last column of a row: the step's codes are a loss target (1), the step is real but
+# only context (CONTEXT_STEP: the rhythm around a semantic pair's merge intervals, where
+# fine-tuning keeps the base's predictions), or the step is padding past the clip's end (0).
+CONTEXT_STEP = 0.5
+
+
 def pair_rows(pair: TokenPair, stats: AudioFeatureStats | None, cfg: GeneratorConfig
               ) -> np.ndarray:
     """One float32 row per step, ``[prev codes 2R | target codes 2R | audio ctx | valid]``,
-    plus a final invalid row, so that a window held past a short clip's end is masked."""
+    plus a final padding row, so that a window held past a short clip's end is masked."""
     codes = torch.from_numpy(np.asarray(pair.codes, dtype=np.int64))
     feats = stats.normalize(pair.audio) if stats is not None else pair.audio
     ctx = audio_context(torch.from_numpy(np.asarray(feats, np.float32))[None],
                         cfg.audio_lookahead)[0]
     prev = torch.cat([torch.full_like(codes[:, :1], cfg.codebook_size), codes[:, :-1]], dim=1)
     valid = (torch.ones(codes.shape[1], 1) if pair.valid is None
-             else torch.from_numpy(np.asarray(pair.valid, np.float32).reshape(-1, 1)))
+             else torch.from_numpy(np.where(np.asarray(pair.valid, bool), 1.0, CONTEXT_STEP)
+                                   .astype(np.float32).reshape(-1, 1)))
     rows = torch.cat([prev.T.float(), codes.T.float(), ctx, valid], dim=1)
     return torch.cat([rows, torch.zeros_like(rows[:1])]).numpy()
 
@@ -189,9 +196,20 @@ def split_rows(batch: torch.Tensor, levels: int):
     """Inverse of :func:`pair_rows` on a batch ``[B, T, F]``: prev, targets, audio, mask."""
     prev = batch[..., :levels].long().transpose(1, 2)
     targets = batch[..., levels:2 * levels].long().transpose(1, 2)
-    mask = batch[..., -1] > 0.5
+    mask = is_target(batch[..., -1])
     # Held rows past the end carry zeros: BOS-free, valid codes, masked out of the loss.
     return prev, targets, batch[..., 2 * levels:-1], mask
+
+
+def is_target(flag):
+    """Which rows' last column (see :data:`CONTEXT_STEP`) marks a loss target."""
+    return flag > (1 + CONTEXT_STEP) / 2
+
+
+def context_mask(batch: torch.Tensor) -> torch.Tensor:
+    """``[B, T]``: the real steps of a batch of :func:`pair_rows` that are not loss targets."""
+    flag = batch[..., -1]
+    return (flag > CONTEXT_STEP / 2) & ~is_target(flag)
 
 
 # -- checkpoints ----------------------------------------------------------------------------
@@ -349,7 +367,10 @@ def train_generator(
             group["lr"] = lr
         batch = torch.from_numpy(sampler.batch(tcfg.batch_size, state.step))
         prev, targets, audio, mask = split_rows(batch, cfg.levels)
-        loss = cross_entropy(net(prev, audio, targets), targets, mask)
+        logits = net(prev, audio, targets)
+        loss = cross_entropy(logits, targets, mask)
+        if ft is not None and ft.keep_weight > 0:  # the base's predictions around strokes
+            loss = loss + ft.keep_weight * ft.keep_loss(batch, logits)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), tcfg.grad_clip)

@@ -17,7 +17,7 @@ import json
 from pathlib import Path
 
 from semgest.retrieval.corpus import load_corpus
-from semgest.retrieval.evaluate import placement_counts, set_f1
+from semgest.retrieval.evaluate import add_counts, error_kinds, placement_counts, set_f1
 
 SECOND = Path(__file__).parent / "data" / "second_annotation_heldout.jsonl"
 
@@ -25,13 +25,14 @@ SECOND = Path(__file__).parent / "data" / "second_annotation_heldout.jsonl"
 def agreement(second: list, reference: dict) -> dict:
     """Placement and label agreement of ``second`` rows with the ``reference`` examples."""
     tp = n_second = n_ref = words = 0
-    label_f1s = []
+    label_f1s, errors = [], {}
     for row in second:
         ref = reference[row["id"]]
         if row["text"] != ref.text:
             raise SystemExit(f"{row['id']}: the text differs from the corpus's")
         placed = [(g["word_index"], g["id"]) for g in row["gestures"]]
         tp += placement_counts(placed, ref.gestures)
+        errors = add_counts(errors, error_kinds(placed, ref.gestures))
         n_second, n_ref, words = n_second + len(placed), n_ref + len(ref.gestures), words + len(
             ref.words)
         if placed or ref.gestures:
@@ -42,7 +43,8 @@ def agreement(second: list, reference: dict) -> dict:
             "placement_f1": 2 * tp / max(1, n_second + n_ref),
             "sentence_label_f1": sum(label_f1s) / max(1, len(label_f1s)),
             "gestures_per_100_words": 100 * n_second / max(1, words),
-            "reference_gestures_per_100_words": 100 * n_ref / max(1, words)}
+            "reference_gestures_per_100_words": 100 * n_ref / max(1, words),
+            "errors": errors}
 
 
 def main() -> None:
@@ -62,6 +64,7 @@ def main() -> None:
               f"R {r['placement_recall']:.3f} F1 {r['placement_f1']:.3f}, label F1 "
               f"{r['sentence_label_f1']:.3f}, density {r['gestures_per_100_words']:.2f} vs "
               f"{r['reference_gestures_per_100_words']:.2f} per 100 words")
+        print("  errors: " + ", ".join(f"{k} {v}" for k, v in r["errors"].items()))
 
 
 if __name__ == "__main__":

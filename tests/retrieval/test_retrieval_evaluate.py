@@ -1,5 +1,5 @@
 from semgest.retrieval.corpus import Example
-from semgest.retrieval.evaluate import evaluate, placement_counts, set_f1
+from semgest.retrieval.evaluate import error_kinds, evaluate, placement_counts, set_f1
 from semgest.retrieval.retriever import Retrieved
 from semgest.retrieval.task import Placement
 
@@ -10,6 +10,15 @@ def test_placement_within_one_word_and_once_each():
     assert placement_counts([(5, "big")], ref) == 0  # two words off
     assert placement_counts([(3, "no")], ref) == 0  # wrong gesture
     assert placement_counts([(2, "big"), (3, "big")], ref) == 1  # one reference, one hit
+
+
+def test_error_kinds_say_what_each_wrong_prediction_is():
+    ref = [(3, "big"), (8, "no")]
+    kinds = error_kinds([(4, "big"), (8, "yes"), (0, "no"), (5, "wave"), (2, "big")], ref)
+    # (2, big) matches (3, big) first, so (4, big) repeats it; nothing matches (8, no)
+    assert kinds == {"other_gesture_here": 1, "repeated": 1, "same_gesture_elsewhere": 1,
+                     "other_gesture_elsewhere": 1, "in_bare_sentence": 0, "missed": 1}
+    assert error_kinds([(1, "big")], [])["in_bare_sentence"] == 1
 
 
 def test_set_f1():
@@ -38,6 +47,8 @@ def test_metrics():
     assert m["valid_identifier_rate"] == 0.5  # 2 exact of 4 tags
     assert abs(m["sentence_label_f1"] - (2 / 3 + 0) / 2) < 1e-9
     assert abs(m["latency_s_per_100_words"] - 1.0) < 1e-9
+    assert m["errors"] == {"other_gesture_here": 0, "repeated": 0, "same_gesture_elsewhere": 0,
+                           "other_gesture_elsewhere": 0, "in_bare_sentence": 1, "missed": 1}
 
 
 def test_default_mode_is_the_best_that_fits(tmp_path):

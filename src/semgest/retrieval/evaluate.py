@@ -7,6 +7,9 @@
 - sentence label F1: per sentence, F1 of the *sets* of gestures, ignoring position, averaged
   over sentences that have a gesture in the reference or the prediction.
 - gestures per 100 words, predicted vs reference; latency per 100 words.
+- errors: what the wrong predictions are (:func:`error_kinds`) and how many reference
+  placements were missed, so a low F1 says whether the gestures, the places or the
+  density disagree.
 """
 
 from __future__ import annotations
@@ -20,15 +23,46 @@ TOLERANCE = 1  # words
 def placement_counts(predicted: list[tuple[int, str]], reference: list[tuple[int, str]],
                      tolerance: int = TOLERANCE) -> int:
     """How many predictions match a distinct reference placement (same gesture, +-1 word)."""
+    wrong = error_kinds(predicted, reference, tolerance)
+    return len(predicted) - sum(wrong[k] for k in ERROR_KINDS)
+
+
+ERROR_KINDS = ("other_gesture_here", "repeated", "same_gesture_elsewhere",
+               "other_gesture_elsewhere", "in_bare_sentence")
+
+
+def error_kinds(predicted: list[tuple[int, str]], reference: list[tuple[int, str]],
+                tolerance: int = TOLERANCE) -> dict[str, int]:
+    """The sentence's wrong predictions by kind, and ``missed`` reference placements.
+
+    A wrong prediction names another gesture than a reference placement within
+    ``tolerance`` words (``other_gesture_here``), or repeats the gesture of a nearby
+    placement another prediction already matched (``repeated``), or names a gesture of the
+    reference further away (``same_gesture_elsewhere``), or none of these
+    (``other_gesture_elsewhere``), or is in a sentence the reference leaves without gestures
+    (``in_bare_sentence``)."""
     unused = list(reference)
-    hits = 0
+    kinds = dict.fromkeys(ERROR_KINDS, 0)
     for index, gid in sorted(predicted):
         match = next((r for r in sorted(unused, key=lambda r: abs(r[0] - index))
                       if r[1] == gid and abs(r[0] - index) <= tolerance), None)
         if match is not None:
             unused.remove(match)
-            hits += 1
-    return hits
+        elif not reference:
+            kinds["in_bare_sentence"] += 1
+        elif any(abs(r[0] - index) <= tolerance and r[1] != gid for r in reference):
+            kinds["other_gesture_here"] += 1
+        elif any(abs(r[0] - index) <= tolerance for r in reference):
+            kinds["repeated"] += 1
+        elif any(r[1] == gid for r in reference):
+            kinds["same_gesture_elsewhere"] += 1
+        else:
+            kinds["other_gesture_elsewhere"] += 1
+    return {**kinds, "missed": len(unused)}
+
+
+def add_counts(total: dict[str, int], more: dict[str, int]) -> dict[str, int]:
+    return {k: total.get(k, 0) + v for k, v in more.items()}
 
 
 def set_f1(predicted: set[str], reference: set[str]) -> float:
@@ -45,7 +79,7 @@ def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = T
 
     tp = n_pred = n_ref = words = tags = exact = repairs = 0
     seconds = 0.0
-    label_f1s, outputs = [], []
+    label_f1s, outputs, errors = [], [], {}
     started = time.perf_counter()
     many = getattr(retriever, "retrieve_many", None)
     results = []
@@ -56,6 +90,7 @@ def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = T
     for example, out in zip(examples, results, strict=True):
         predicted = [(p.word_index, p.gesture_id) for p in out.placements]
         tp += placement_counts(predicted, example.gestures)
+        errors = add_counts(errors, error_kinds(predicted, example.gestures))
         n_pred, n_ref, words = n_pred + len(predicted), n_ref + len(example.gestures), words + len(
             example.words)
         tags, exact, repairs = tags + out.tags, exact + out.exact, repairs + out.repairs
@@ -77,6 +112,7 @@ def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = T
         "gestures_per_100_words": 100 * n_pred / max(1, words),
         "reference_gestures_per_100_words": 100 * n_ref / max(1, words),
         "latency_s_per_100_words": 100 * seconds / max(1, words),
+        "errors": errors,
         "wall_s": time.perf_counter() - started,
         "outputs": outputs,
     }
@@ -114,5 +150,7 @@ def eval_command(library=None, split: str = "test", *, backend: str = "local",
         metrics["bias"] = retriever.decoder.bias
     if as_json:
         return json.dumps(metrics)
+    flat = {**{k: v for k, v in metrics.items() if k != "errors"},
+            **{f"errors.{k}": v for k, v in metrics["errors"].items()}}
     return "\n".join(f"{k:34s} {v:.3f}" if isinstance(v, float) else f"{k:34s} {v}"
-                     for k, v in metrics.items())
+                     for k, v in flat.items())

@@ -17,7 +17,7 @@ import json
 from pathlib import Path
 
 from semgest.retrieval.corpus import load_corpus
-from semgest.retrieval.evaluate import add_counts, error_kinds, placement_counts, set_f1
+from semgest.retrieval.evaluate import add_counts, error_kinds, set_f1, wrong_count
 
 SECOND = Path(__file__).parent / "data" / "second_annotation_heldout.jsonl"
 
@@ -31,8 +31,9 @@ def agreement(second: list, reference: dict) -> dict:
         if row["text"] != ref.text:
             raise SystemExit(f"{row['id']}: the text differs from the corpus's")
         placed = [(g["word_index"], g["id"]) for g in row["gestures"]]
-        tp += placement_counts(placed, ref.gestures)
-        errors = add_counts(errors, error_kinds(placed, ref.gestures))
+        wrong = error_kinds(placed, ref.gestures)
+        tp += len(placed) - wrong_count(wrong)
+        errors = add_counts(errors, wrong)
         n_second, n_ref, words = n_second + len(placed), n_ref + len(ref.gestures), words + len(
             ref.words)
         if placed or ref.gestures:

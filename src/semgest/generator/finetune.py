@@ -40,8 +40,8 @@ merge intervals of the train and the held-out semantic sentences; the drift of t
 predictions from the base's on the context steps of the held-out sentences
 (``context_kl_merge_dev``); and the BeatAlign of each one's free generation on those plain
 dev clips (``beat_align_plain_dev``). The plain loss alone can miss a change of timing:
-teacher forcing always sees the true motion so far,
-while generation builds on its own. It is written to ``finetune_report.json``.
+teacher forcing always sees the true motion so far, while generation builds on its own.
+It is written to ``finetune_report.json``.
 
 What the loss sees. Within a merge interval the inputs are the merged codes (teacher
 forcing), so the first stroke step is predicted from rhythmic context and the audio, the

@@ -23,8 +23,7 @@ TOLERANCE = 1  # words
 def placement_counts(predicted: list[tuple[int, str]], reference: list[tuple[int, str]],
                      tolerance: int = TOLERANCE) -> int:
     """How many predictions match a distinct reference placement (same gesture, +-1 word)."""
-    wrong = error_kinds(predicted, reference, tolerance)
-    return len(predicted) - sum(wrong[k] for k in ERROR_KINDS)
+    return len(predicted) - wrong_count(error_kinds(predicted, reference, tolerance))
 
 
 ERROR_KINDS = ("other_gesture_here", "repeated", "same_gesture_elsewhere",
@@ -61,6 +60,11 @@ def error_kinds(predicted: list[tuple[int, str]], reference: list[tuple[int, str
     return {**kinds, "missed": len(unused)}
 
 
+def wrong_count(kinds: dict[str, int]) -> int:
+    """The wrong predictions in an :func:`error_kinds` result."""
+    return sum(kinds[k] for k in ERROR_KINDS)
+
+
 def add_counts(total: dict[str, int], more: dict[str, int]) -> dict[str, int]:
     return {k: total.get(k, 0) + v for k, v in more.items()}
 
@@ -89,8 +93,9 @@ def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = T
         results += many([e.text for e in chunk]) if many else [retriever.retrieve(chunk[0].text)]
     for example, out in zip(examples, results, strict=True):
         predicted = [(p.word_index, p.gesture_id) for p in out.placements]
-        tp += placement_counts(predicted, example.gestures)
-        errors = add_counts(errors, error_kinds(predicted, example.gestures))
+        wrong = error_kinds(predicted, example.gestures)
+        tp += len(predicted) - wrong_count(wrong)
+        errors = add_counts(errors, wrong)
         n_pred, n_ref, words = n_pred + len(predicted), n_ref + len(example.gestures), words + len(
             example.words)
         tags, exact, repairs = tags + out.tags, exact + out.exact, repairs + out.repairs

@@ -346,3 +346,10 @@ def test_cli_passes_the_finetune_weights(tmp_path, monkeypatch):
     assert cli.main(["train", "generator", "--finetune-semantic", "--init-from", "base",
                      "-o", str(tmp_path)]) == 0
     assert seen["finetune_options"] == {}  # the defaults of prepare_finetune
+
+
+@pytest.mark.parametrize("option", [{"keep_weight": -1.0}, {"keep_weight": float("nan")},
+                                    {"plain_mix": 1.5}, {"plain_mix": -0.1}])
+def test_bad_finetune_weights_are_refused_before_any_work(tmp_path, option):
+    with pytest.raises(SemgestError, match=next(iter(option))):
+        prepare_finetune(tmp_path / "no-base-needed", None, None, tmp_path, **option)

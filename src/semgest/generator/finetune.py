@@ -518,6 +518,10 @@ def prepare_finetune(init_from: str | Path, tokenizer: str | Path | None, librar
     from semgest.library.tokens import TokenLibrary
     from semgest.tokenizer import GestureTokenizer
 
+    if not 0.0 <= plain_mix <= 1.0:
+        raise SemgestError(f"plain_mix (--plain-mix) must be within 0..1, not {plain_mix}")
+    if not keep_weight >= 0.0:
+        raise SemgestError(f"keep_weight (--keep-weight) must be 0 or more, not {keep_weight}")
     base_dir = Path(init_from)
     base = GestureGenerator.from_pretrained(base_dir)
     if base.audio_stats is None:

@@ -228,6 +228,8 @@ def test_plain_mix_adds_whole_plain_windows_to_each_batch(setup, base_dir):
 
 
 def test_context_steps_are_the_real_non_target_steps_of_semantic_windows(setup):
+    from dataclasses import replace
+
     import torch
 
     from semgest.generator.train import context_mask
@@ -238,14 +240,8 @@ def test_context_steps_are_the_real_non_target_steps_of_semantic_windows(setup):
     context = context_mask(rows[None])[0].numpy()
     np.testing.assert_array_equal(context[:-1], ~pair.valid)
     assert not context[-1]  # the padding row is neither target nor context
-    plain = pair_rows(replace_valid(pair, None), ft.base.audio_stats, ft.base.config)
+    plain = pair_rows(replace(pair, valid=None), ft.base.audio_stats, ft.base.config)
     assert not context_mask(torch.from_numpy(plain)[None]).any()
-
-
-def replace_valid(pair, valid):
-    from dataclasses import replace
-
-    return replace(pair, valid=valid)
 
 
 def test_keep_loss_is_zero_for_the_base_and_grows_as_the_model_drifts(setup):
@@ -300,7 +296,7 @@ def test_keep_weight_holds_the_base_predictions_around_the_strokes(tmp_path, lon
                                                                     token_cache):
     import torch
 
-    from semgest.generator.train import split_rows
+    from semgest.generator.train import context_mask, split_rows
 
     base = GestureGenerator.from_pretrained(long_window_base)
     speech = speech_cache(tmp_path / "tts", base.config.token_rate)
@@ -319,18 +315,12 @@ def test_keep_weight_holds_the_base_predictions_around_the_strokes(tmp_path, lon
         batch = torch.from_numpy(np.stack(
             [pair_rows(p, base.audio_stats, base.config)[:window]
              for p in ft.pairs.pairs.values() if p.codes.shape[1] >= window]))
-        assert context_steps(batch) > 0
+        assert context_mask(batch).any()
         prev, targets, audio, _ = split_rows(batch, base.config.levels)
         with torch.no_grad():
             drift[keep] = float(ft.keep_loss(batch, tuned(prev, audio, targets)))
         assert json.loads((out / "config.json").read_text())["finetune"]["keep_weight"] == keep
     assert drift[8.0] < 0.5 * drift[0.0], drift
-
-
-def context_steps(batch) -> int:
-    from semgest.generator.train import context_mask
-
-    return int(context_mask(batch).sum())
 
 
 def test_cli_passes_the_finetune_weights(tmp_path, monkeypatch):

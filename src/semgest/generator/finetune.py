@@ -440,16 +440,7 @@ class FinetuneSetup:
         """KL from the frozen base's predictions to ``logits`` on the batch's context steps
         (a semantic pair's rhythm outside its merge intervals: the base's own samples, the
         kind of context free generation builds on)."""
-        from semgest.generator.model import kl_to_teacher
-
-        mask = context_mask(batch)
-        if not mask.any():
-            return logits.new_zeros(())
-        prev, targets, audio, _ = split_rows(batch, self.base.config.levels)
-        self.base.model.eval()
-        with torch.no_grad():
-            teacher = self.base.model(prev, audio, targets)
-        return kl_to_teacher(logits, teacher, mask)
+        return kl_from_base(self.base, batch, logits)
 
     def sampler(self, rows: list[np.ndarray], window: int, seed: int, rank: int = 0
                 ) -> StrokeWindowSampler | MixedSampler:
@@ -605,29 +596,40 @@ def masked_loss(gen: GestureGenerator, pairs: Sequence[TokenPair], window: int
     return {"loss": total / (steps * cfg.levels), "steps": steps}
 
 
+def kl_from_base(base: GestureGenerator, batch: torch.Tensor, logits: torch.Tensor
+                 ) -> torch.Tensor:
+    """KL(base || model) per code on the context steps of a batch of :func:`pair_rows`,
+    where ``logits`` are the model's teacher-forced predictions for it (0 without any)."""
+    from semgest.generator.model import kl_to_teacher
+
+    mask = context_mask(batch)
+    if not mask.any():
+        return logits.new_zeros(())
+    prev, targets, audio, _ = split_rows(batch, base.config.levels)
+    base.model.eval()
+    with torch.no_grad():
+        teacher = base.model(prev, audio, targets)
+    return kl_to_teacher(logits, teacher, mask)
+
+
 @torch.no_grad()
 def context_kl(tuned: GestureGenerator, base: GestureGenerator, pairs: Sequence[TokenPair],
                window: int) -> dict[str, float]:
     """KL(base || tuned) per code on the context steps (outside the merge intervals) of
     semantic ``pairs``, teacher-forced over consecutive windows: how far fine-tuning moved
     the predictions in the rhythm around the strokes."""
-    from semgest.generator.model import kl_to_teacher
-
     was_training = tuned.model.training
     tuned.model.eval()
-    base.model.eval()
     total, steps = 0.0, 0
     for pair in pairs:
         rows = torch.from_numpy(pair_rows(pair, tuned.audio_stats, tuned.config)[:-1])
         for start in range(0, len(rows), window):
             batch = rows[None, start:start + window]
-            mask = context_mask(batch)
-            if not mask.any():
-                continue
-            prev, targets, audio, _ = split_rows(batch, tuned.config.levels)
-            kl = kl_to_teacher(tuned.model(prev, audio, targets),
-                               base.model(prev, audio, targets), mask)
-            total, steps = total + float(kl) * int(mask.sum()), steps + int(mask.sum())
+            counted = int(context_mask(batch).sum())
+            if counted:
+                prev, targets, audio, _ = split_rows(batch, tuned.config.levels)
+                kl = kl_from_base(base, batch, tuned.model(prev, audio, targets))
+                total, steps = total + float(kl) * counted, steps + counted
     tuned.model.train(was_training)
     return {"kl": total / steps if steps else float("nan"), "steps": steps}
 

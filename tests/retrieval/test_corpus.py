@@ -103,3 +103,19 @@ def test_splits_disjoint_texts(rows):
     by = {s: {r["text"].lower() for r in rows if r["split"] == s} for s in SPLITS}
     assert not by["test"] & by["train"]
     assert not by["dev"] & by["train"]
+
+
+@pytest.mark.parametrize("name", ["second", "third"])
+def test_blind_annotation_covers_the_held_out_sentences(rows, library_ids, name):
+    """benchmarks/annotator_agreement.py scores these against the reference sentence by
+    sentence: each must annotate every dev and test sentence, on its exact text."""
+    path = CORPUS.parents[4] / "benchmarks" / "data" / f"{name}_annotation_heldout.jsonl"
+    held = {r["id"]: r for r in rows if r["split"] != "train"}
+    annotated = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    assert sorted(a["id"] for a in annotated) == sorted(held)
+    for a in annotated:
+        assert (a["text"], a["split"]) == (held[a["id"]]["text"], held[a["id"]]["split"]), a["id"]
+        toks = a["text"].split()
+        assert len(a["gestures"]) <= 3, a["id"]
+        for g in a["gestures"]:
+            assert g["id"] in library_ids and 0 <= g["word_index"] < len(toks), a["id"]

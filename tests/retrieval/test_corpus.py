@@ -61,7 +61,7 @@ def test_size(rows):
     assert splits["train"] >= 0.7 * len(rows)
 
 
-def test_annotations_valid(rows, library_ids):
+def assert_annotations_valid(rows, library_ids):
     for r in rows:
         toks = r["text"].split()
         gs = r["gestures"]
@@ -76,6 +76,10 @@ def test_annotations_valid(rows, library_ids):
             assert g["word"], r["id"]
         idx = [g["word_index"] for g in gs]
         assert idx == sorted(idx), r["id"]
+
+
+def test_annotations_valid(rows, library_ids):
+    assert_annotations_valid(rows, library_ids)
 
 
 def test_many_sentences_without_gesture(rows):
@@ -105,11 +109,27 @@ def test_splits_disjoint_texts(rows):
     assert not by["dev"] & by["train"]
 
 
+BENCHMARK_DATA = CORPUS.parents[4] / "benchmarks" / "data"
+
+
+def test_more_training_sentences_fit_the_corpus(rows, library_ids):
+    """benchmarks/data/retrieval_more_train.jsonl extends the train split only: valid
+    annotations, new ids and texts, none of them a dev or test sentence."""
+    more = [json.loads(line) for line in
+            (BENCHMARK_DATA / "retrieval_more_train.jsonl").read_text().splitlines()]
+    assert len(more) > 1000 and {r["split"] for r in more} == {"train"}
+    assert_annotations_valid(more, library_ids)
+    assert not {r["id"] for r in more} & {r["id"] for r in rows}
+    texts = [r["text"].lower() for r in more]
+    assert len(set(texts)) == len(texts)
+    assert not set(texts) & {r["text"].lower() for r in rows}
+
+
 @pytest.mark.parametrize("name", ["second", "third"])
 def test_blind_annotation_covers_the_held_out_sentences(rows, library_ids, name):
     """benchmarks/annotator_agreement.py scores these against the reference sentence by
     sentence: each must annotate every dev and test sentence, on its exact text."""
-    path = CORPUS.parents[4] / "benchmarks" / "data" / f"{name}_annotation_heldout.jsonl"
+    path = BENCHMARK_DATA / f"{name}_annotation_heldout.jsonl"
     held = {r["id"]: r for r in rows if r["split"] != "train"}
     annotated = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     assert sorted(a["id"] for a in annotated) == sorted(held)

@@ -112,11 +112,15 @@ def test_splits_disjoint_texts(rows):
 BENCHMARK_DATA = CORPUS.parents[4] / "benchmarks" / "data"
 
 
+def read_benchmark_rows(name: str) -> list[dict]:
+    path = BENCHMARK_DATA / name
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
 def test_more_training_sentences_fit_the_corpus(rows, library_ids):
     """benchmarks/data/retrieval_more_train.jsonl extends the train split only: valid
     annotations, new ids and texts, none of them a dev or test sentence."""
-    more = [json.loads(line) for line in
-            (BENCHMARK_DATA / "retrieval_more_train.jsonl").read_text().splitlines()]
+    more = read_benchmark_rows("retrieval_more_train.jsonl")
     assert len(more) > 1000 and {r["split"] for r in more} == {"train"}
     assert_annotations_valid(more, library_ids)
     assert not {r["id"] for r in more} & {r["id"] for r in rows}
@@ -129,9 +133,8 @@ def test_more_training_sentences_fit_the_corpus(rows, library_ids):
 def test_blind_annotation_covers_the_held_out_sentences(rows, library_ids, name):
     """benchmarks/annotator_agreement.py scores these against the reference sentence by
     sentence: each must annotate every dev and test sentence, on its exact text."""
-    path = BENCHMARK_DATA / f"{name}_annotation_heldout.jsonl"
     held = {r["id"]: r for r in rows if r["split"] != "train"}
-    annotated = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    annotated = read_benchmark_rows(f"{name}_annotation_heldout.jsonl")
     assert sorted(a["id"] for a in annotated) == sorted(held)
     for a in annotated:
         assert (a["text"], a["split"]) == (held[a["id"]]["text"], held[a["id"]]["split"]), a["id"]

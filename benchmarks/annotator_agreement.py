@@ -18,7 +18,7 @@ import json
 from pathlib import Path
 
 from semgest.retrieval.corpus import load_corpus
-from semgest.retrieval.evaluate import add_counts, error_kinds, set_f1, wrong_count
+from semgest.retrieval.evaluate import placement_metrics
 
 DATA = Path(__file__).parent / "data"
 ANNOTATIONS = [DATA / "second_annotation_heldout.jsonl", DATA / "third_annotation_heldout.jsonl"]
@@ -27,28 +27,10 @@ ANNOTATIONS = [DATA / "second_annotation_heldout.jsonl", DATA / "third_annotatio
 def agreement(second: list, reference: dict) -> dict:
     """Placement and label agreement of the ``second`` examples with the ``reference`` ones
     (by id)."""
-    tp = n_second = n_ref = words = 0
-    label_f1s, errors = [], {}
     for row in second:
-        ref = reference[row.id]
-        if row.text != ref.text:
+        if row.text != reference[row.id].text:
             raise SystemExit(f"{row.id}: the text differs from the corpus's")
-        placed = row.gestures
-        wrong = error_kinds(placed, ref.gestures)
-        tp += len(placed) - wrong_count(wrong)
-        errors = add_counts(errors, wrong)
-        n_second, n_ref, words = n_second + len(placed), n_ref + len(ref.gestures), words + len(
-            ref.words)
-        if placed or ref.gestures:
-            label_f1s.append(set_f1({g for _, g in placed}, {g for _, g in ref.gestures}))
-    precision, recall = tp / max(1, n_second), tp / max(1, n_ref)
-    return {"sentences": len(second), "placement_precision": precision,
-            "placement_recall": recall,
-            "placement_f1": 2 * tp / max(1, n_second + n_ref),
-            "sentence_label_f1": sum(label_f1s) / max(1, len(label_f1s)),
-            "gestures_per_100_words": 100 * n_second / max(1, words),
-            "reference_gestures_per_100_words": 100 * n_ref / max(1, words),
-            "errors": errors}
+    return placement_metrics([(row.gestures, reference[row.id]) for row in second])
 
 
 def by_split(second: list, reference: dict) -> dict:

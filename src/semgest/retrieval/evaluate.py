@@ -75,15 +75,42 @@ def set_f1(predicted: set[str], reference: set[str]) -> float:
     return 2 * len(predicted & reference) / (len(predicted) + len(reference))
 
 
+def placement_metrics(pairs: list[tuple[list[tuple[int, str]], object]]) -> dict:
+    """Placement precision / recall / F1, sentence label F1, density and error kinds of
+    ``(predicted, example)`` pairs: predicted ``(word index, gesture id)`` placements
+    against each example's reference (any annotator's, for agreement)."""
+    tp = n_pred = n_ref = words = 0
+    label_f1s, errors = [], {}
+    for predicted, example in pairs:
+        wrong = error_kinds(predicted, example.gestures)
+        tp += len(predicted) - wrong_count(wrong)
+        errors = add_counts(errors, wrong)
+        n_pred, n_ref, words = n_pred + len(predicted), n_ref + len(example.gestures), words + len(
+            example.words)
+        pred_set, ref_set = {g for _, g in predicted}, {g for _, g in example.gestures}
+        if pred_set or ref_set:
+            label_f1s.append(set_f1(pred_set, ref_set))
+    precision, recall = tp / max(1, n_pred), tp / max(1, n_ref)
+    return {
+        "sentences": len(pairs), "words": words,
+        "placement_precision": precision, "placement_recall": recall,
+        "placement_f1": 2 * precision * recall / max(1e-9, precision + recall),
+        "sentence_label_f1": sum(label_f1s) / max(1, len(label_f1s)),
+        "gestures_per_100_words": 100 * n_pred / max(1, words),
+        "reference_gestures_per_100_words": 100 * n_ref / max(1, words),
+        "errors": errors,
+    }
+
+
 def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = True,
              batch: int = 8) -> dict:
     """Run ``retriever`` over ``examples``; the metrics as one flat dict (plus outputs).
     A retriever with ``retrieve_many`` gets ``batch`` sentences at a time."""
     from tqdm import tqdm
 
-    tp = n_pred = n_ref = words = tags = exact = repairs = 0
+    tags = exact = repairs = 0
     seconds = 0.0
-    label_f1s, outputs, errors = [], [], {}
+    placed, outputs = [], []
     started = time.perf_counter()
     many = getattr(retriever, "retrieve_many", None)
     results = []
@@ -93,29 +120,19 @@ def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = T
         results += many([e.text for e in chunk]) if many else [retriever.retrieve(chunk[0].text)]
     for example, out in zip(examples, results, strict=True):
         predicted = [(p.word_index, p.gesture_id) for p in out.placements]
-        wrong = error_kinds(predicted, example.gestures)
-        tp += len(predicted) - wrong_count(wrong)
-        errors = add_counts(errors, wrong)
-        n_pred, n_ref, words = n_pred + len(predicted), n_ref + len(example.gestures), words + len(
-            example.words)
+        placed.append((predicted, example))
         tags, exact, repairs = tags + out.tags, exact + out.exact, repairs + out.repairs
         seconds += out.seconds
-        pred_set, ref_set = {g for _, g in predicted}, {g for _, g in example.gestures}
-        if pred_set or ref_set:
-            label_f1s.append(set_f1(pred_set, ref_set))
         if keep_outputs:
             outputs.append({"id": example.id, "text": example.text, "answer": out.answer,
                             "reference": example.gestures, "predicted": predicted})
-    precision, recall = tp / max(1, n_pred), tp / max(1, n_ref)
+    metrics = placement_metrics(placed)
+    errors, words = metrics.pop("errors"), metrics["words"]
     return {
-        "sentences": len(examples), "words": words,
+        "sentences": metrics.pop("sentences"), "words": metrics.pop("words"),
         "valid_identifier_rate": exact / tags if tags else 1.0,
         "tags": tags, "repairs": repairs,
-        "placement_precision": precision, "placement_recall": recall,
-        "placement_f1": 2 * precision * recall / max(1e-9, precision + recall),
-        "sentence_label_f1": sum(label_f1s) / max(1, len(label_f1s)),
-        "gestures_per_100_words": 100 * n_pred / max(1, words),
-        "reference_gestures_per_100_words": 100 * n_ref / max(1, words),
+        **metrics,
         "latency_s_per_100_words": 100 * seconds / max(1, words),
         "errors": errors,
         "wall_s": time.perf_counter() - started,

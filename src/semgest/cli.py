@@ -317,6 +317,17 @@ def _eval_tokenizer(args: argparse.Namespace) -> None:
     print(json.dumps(metrics) if args.json else json.dumps(metrics, indent=1))
 
 
+def _eval_motion(args: argparse.Namespace) -> None:
+    from semgest.eval.motion_stats import evaluate_motion_files, statistics_table
+
+    result = evaluate_motion_files(args.motion, args.reference, args.audio)
+    if args.json:
+        print(json.dumps(result))
+        return
+    names = (Path(args.motion).name, Path(args.reference).name if args.reference else "")
+    print(statistics_table(result["measures"], names))
+
+
 def _eval_retriever(args: argparse.Namespace) -> None:
     from semgest.retrieval.evaluate import eval_command
 
@@ -436,6 +447,13 @@ def _add_training_commands(sub) -> None:
     syn.add_argument("--retriever", choices=["local", "embedding", "openai"])
     syn.add_argument("--json", action="store_true")
     syn.set_defaults(func=_eval_synth)
+    mot = what.add_parser("motion", help="how lifelike a motion is: speed, variety, "
+                          "gesture space, head, spine, twist; beside a reference")
+    mot.add_argument("motion", type=Path, help="the motion to measure (.bvh or SMPL-X .npz)")
+    mot.add_argument("--reference", type=Path, help="a real speaker's motion to compare with")
+    mot.add_argument("--audio", type=Path, help="the speech, for BeatAlign")
+    mot.add_argument("--json", action="store_true")
+    mot.set_defaults(func=_eval_motion)
     ret = what.add_parser("retriever", help="identifier validity, placement F1, density")
     _add_backend_options(ret)
     ret.add_argument("--split", default="test")

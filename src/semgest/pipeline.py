@@ -46,6 +46,7 @@ from semgest.align import (
 from semgest.audio.transcript import Words, split_sentences
 from semgest.errors import SemgestError
 from semgest.io_utils import write_text_atomic
+from semgest.motion.limits import spread_forearm_twist
 from semgest.motion.motion import smooth_motion
 
 PACKAGE_MODELS = Path(__file__).parent / "models" / "demo"
@@ -385,7 +386,7 @@ def merge_and_decode(models: Models, tokens, planned: list[PlannedGesture],
             shapes = [_stroke_motion(models, s.gesture, custom or {}) for s in segments]
             motion = restore_hand_shapes(motion, segments, shapes, weight,
                                          models.tokenizer.config.downsample)
-        motion = smooth_motion(motion, options.smooth_seconds)
+        motion = spread_forearm_twist(smooth_motion(motion, options.smooth_seconds))
     return motion, raw_motion, planned
 
 

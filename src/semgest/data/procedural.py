@@ -26,8 +26,15 @@ import numpy as np
 
 from semgest.audio.transcript import Words, normalize_word
 from semgest.errors import SemgestError
-from semgest.library.authoring import REST, AuthoredClip, HandKey, Key, Phases, solve_clip
-from semgest.motion.motion import Motion
+from semgest.library.authoring import (
+    AuthoredClip,
+    HandKey,
+    Key,
+    Phases,
+    body_angles_to_quats,
+    solve_clip,
+)
+from semgest.motion.motion import Motion, gaussian_over_time
 from semgest.motion.rotations import axis_angle_to_quat, matrix_to_quat, quat_mul, quat_to_matrix
 from semgest.motion.skeleton import Skeleton
 from semgest.motion.skeletons import default_skeleton
@@ -36,6 +43,7 @@ from semgest.retrieval.corpus import STOPWORDS
 FPS = 60.0
 HANDS = ("left", "right")
 
+MAX_STROKE_CM = 30.0  # real strokes peak near 250 cm/s
 STROKE_S = 0.2  # the stroke: from the raised preparation pose down onto the beat
 PREPARATION_S = 0.45  # from rest (or a low hold) up to the first raised pose of a unit
 RETRACTION_S = 0.6
@@ -50,25 +58,33 @@ LOW_HOLD_GAP_S = 0.25 + 0.45 + 0.1 + 0.35 + STROKE_S
 END_REST_S = 0.3  # the last retraction ends this long before the clip does
 
 
+REST_KINDS = ("front", "sides", "clasped", "one_side")
+
+
 @dataclass(frozen=True)
 class SpeakerStyle:
     """How one synthetic "speaker" gestures. Distances in cm, angles in degrees."""
 
     name: str = "speaker"
-    amplitude: float = 1.0  # stroke size and spread of the gesture space
+    amplitude: float = 1.0  # stroke size
     preferred_hand: str = "right"
     one_hand_share: float = 0.5  # share of units made with one hand (mostly the preferred)
-    stroke_gap_s: float = 0.42  # shortest time between two strokes: the tempo of units
-    unit_break_s: float = 1.5  # strokes further apart than this start a new unit
-    beat_share: float = 0.7  # share of loud-enough unstressed beats that get a stroke
+    stroke_gap_s: float = 0.36  # shortest time between two strokes: the tempo of units
+    unit_break_s: float = 1.8  # strokes further apart than this start a new unit
+    beat_share: float = 0.8  # share of loud-enough unstressed beats that get a stroke
     gesture_height_cm: float = 0.0  # the gesture space higher (+) or lower (-)
     gesture_forward_cm: float = 0.0
+    gesture_space: float = 1.0  # how far units spread across and up the gesture space
     rest_offset_cm: tuple[float, float, float] = (0.0, 0.0, 0.0)  # [side, up, forward]
-    nod_deg: float = 5.0
+    rest_kinds: tuple[str, ...] = REST_KINDS  # the rests this speaker returns to
+    nod_deg: float = 7.0
     openness: float = 0.6  # 0: relaxed hands at strokes .. 1: open, spread hands
-    lean_deg: float = 2.0  # forward lean while gesturing
-    weight_shift_cm: float = 1.5
-    head_turn_deg: float = 5.0
+    lean_deg: float = 3.0  # forward lean while gesturing
+    spine_deg: float = 5.0  # the spine's sway, twist and lean with the speech
+    head_deg: float = 7.0  # the head's drift and turns
+    weight_shift_cm: float = 3.0
+    posture_shift_s: float = 6.0  # mean time between shifts of weight and rest pose
+    head_turn_deg: float = 8.0
 
     def __post_init__(self) -> None:
         if self.preferred_hand not in HANDS:
@@ -78,6 +94,10 @@ class SpeakerStyle:
             raise SemgestError(f"stroke_gap_s {self.stroke_gap_s} is outside 0.2 .. 3 s")
         if not 0.0 < self.amplitude <= 2.0:
             raise SemgestError(f"amplitude {self.amplitude} is outside (0, 2]")
+        unknown = [k for k in self.rest_kinds if k not in REST_KINDS]
+        if unknown or not self.rest_kinds:
+            raise SemgestError(f"rest_kinds must be some of {', '.join(REST_KINDS)}, "
+                               f"not {list(self.rest_kinds)}")
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -88,14 +108,17 @@ def random_style(rng: np.random.Generator, name: str) -> SpeakerStyle:
     def u(a: float, b: float) -> float:
         return round(float(rng.uniform(a, b)), 3)
 
+    kinds = [k for k in REST_KINDS if rng.random() < 0.6] or [REST_KINDS[0]]
     return SpeakerStyle(
-        name=name, amplitude=u(0.75, 1.3),
+        name=name, amplitude=u(0.95, 1.45),
         preferred_hand="right" if rng.random() < 0.75 else "left",
-        one_hand_share=u(0.3, 0.7), stroke_gap_s=u(0.36, 0.6), unit_break_s=u(1.2, 2.0),
-        beat_share=u(0.5, 0.9), gesture_height_cm=u(-4, 4), gesture_forward_cm=u(-3, 4),
-        rest_offset_cm=(u(-1.5, 2.0), u(-1.5, 2.0), u(-1.0, 3.0)), nod_deg=u(2.5, 7.0),
-        openness=u(0.2, 0.95), lean_deg=u(0.5, 3.5), weight_shift_cm=u(0.8, 2.5),
-        head_turn_deg=u(2.0, 8.0),
+        one_hand_share=u(0.3, 0.65), stroke_gap_s=u(0.3, 0.48), unit_break_s=u(1.4, 2.4),
+        beat_share=u(0.65, 0.95), gesture_height_cm=u(-2, 6), gesture_forward_cm=u(-3, 5),
+        gesture_space=u(0.8, 1.3),
+        rest_offset_cm=(u(-1.5, 2.0), u(-1.5, 2.0), u(-1.0, 3.0)), rest_kinds=tuple(kinds),
+        nod_deg=u(4.0, 10.0), openness=u(0.2, 0.95), lean_deg=u(1.5, 5.0),
+        spine_deg=u(3.5, 6.5), head_deg=u(5.0, 9.0), weight_shift_cm=u(1.5, 4.5),
+        posture_shift_s=u(4.0, 9.0), head_turn_deg=u(4.0, 12.0),
     )
 
 
@@ -138,6 +161,7 @@ class Unit:
     strokes: list[Stroke]
     hands: tuple[str, ...]  # ("right",), ("left",) or both
     home: np.ndarray  # [side, up, forward] centre of the unit's strokes
+    beat: np.ndarray  # unit [side, up, forward]: the way each stroke moves onto its beat
     palm: str
     fingers: str | None
     shape: str  # hand shape at the strokes
@@ -214,7 +238,7 @@ def candidate_strokes(words: Words, beats: np.ndarray, loudness: Loudness
 def select_strokes(stressed: list[Stroke], others: list[Stroke], style: SpeakerStyle,
                    duration: float, rng: np.random.Generator) -> list[Stroke]:
     """Greedy: stressed words first, then loud beats, never closer than the style's gap."""
-    loud = [s for s in others if s.strength > 0.35 and rng.random() < style.beat_share]
+    loud = [s for s in others if s.strength > 0.25 and rng.random() < style.beat_share]
     ranked = stressed + sorted(loud, key=lambda s: -s.strength)
     chosen: list[Stroke] = []
     for s in ranked:
@@ -258,15 +282,26 @@ def _unit_for(strokes: list[Stroke], style: SpeakerStyle, rng: np.random.Generat
         hands: tuple[str, ...] = (style.preferred_hand if rng.random() < 0.8 else other,)
     else:
         hands = HANDS
-    side = rng.uniform(16.0, 23.0) if len(hands) == 2 else rng.uniform(10.0, 19.0)
-    home = np.array([side, rng.uniform(-10.0, -1.0) + style.gesture_height_cm,
-                     rng.uniform(27.0, 33.0) + style.gesture_forward_cm])
+    # Across the whole gesture space: near the midline to the periphery, from the belly
+    # to above the chest (McNeill's centre-centre to periphery).
+    space = style.gesture_space
+    side = (rng.uniform(10.0, 30.0) if len(hands) == 2 else rng.uniform(2.0, 30.0)) * space
+    home = np.array([side, rng.uniform(-16.0, 8.0) * space + style.gesture_height_cm,
+                     rng.uniform(24.0, 38.0) + style.gesture_forward_cm])
     level = np.clip(style.openness + rng.normal(0.0, 0.2), 0.0, 0.999)
     shape = _STROKE_SHAPES[int(level * len(_STROKE_SHAPES))]
     palm = _PALMS[int(rng.integers(len(_PALMS)))]
     fingers = "forward" if rng.random() < 0.6 else None
-    return Unit(strokes, hands, home, palm, fingers, shape,
+    return Unit(strokes, hands, home, _beat_direction(rng), palm, fingers, shape,
                 prep_shape="half_open" if level > 0.3 else "relaxed")
+
+
+def _beat_direction(rng: np.random.Generator) -> np.ndarray:
+    """Mostly down-and-forward beats; now and then an outward sweep or a forward push."""
+    kind = rng.choice(3, p=[0.6, 0.25, 0.15])
+    base = ([0.0, -1.0, 0.5], [1.0, -0.4, 0.2], [0.0, -0.3, 1.0])[kind]
+    direction = np.asarray(base) + rng.normal(0.0, 0.2, 3)
+    return direction / np.linalg.norm(direction)
 
 
 def plan_gestures(words: Words, beats: np.ndarray, loudness: Loudness, style: SpeakerStyle,
@@ -281,15 +316,66 @@ def plan_gestures(words: Words, beats: np.ndarray, loudness: Loudness, style: Sp
 
 
 # -- keyframes -----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Postures:
+    """Posture shifts: stretches of the clip, each with a rest pose and a pelvis offset."""
+
+    starts: np.ndarray  # [n] seconds, the first 0
+    kinds: tuple[str, ...]  # rest pose of each stretch (REST_KINDS)
+    pelvis_cm: np.ndarray  # [n] sideways pelvis offset of each stretch
+    yaw_deg: np.ndarray  # [n] the pelvis's turn
+
+    def at(self, t: float) -> int:
+        return int(np.searchsorted(self.starts, t, side="right") - 1)
+
+
+def plan_postures(duration: float, style: SpeakerStyle, seed: int = 0) -> Postures:
+    rng = np.random.default_rng([seed, 3])
+    starts = [0.0]
+    while starts[-1] < duration:
+        starts.append(starts[-1] + style.posture_shift_s * rng.uniform(0.6, 1.4))
+    n = len(starts) - 1
+    kinds = tuple(str(k) for k in rng.choice(style.rest_kinds, n))
+    side = rng.choice([-1.0, 1.0]) * (-1.0) ** np.arange(n)  # weight from foot to foot
+    pelvis = side * style.weight_shift_cm * rng.uniform(0.4, 1.0, n)
+    return Postures(np.array(starts[:n]), kinds, pelvis, rng.uniform(-4.0, 4.0, n))
+
+
+# Rest poses, wrist [side, up, forward] from the upper chest, elbow hint and palm.
+_RESTS = {
+    "sides": ([19.0, -35.0, 2.0], "out back"),  # arms hanging
+    "front": ([10.0, -26.0, 15.0], "out down back"),  # hands loosely in front of the belly
+    "clasped": ([7.0, -27.0, 16.0], "out down back"),  # hands together in front
+}
+
+
+def _rest_key(style: SpeakerStyle, hand: str, kind: str, low: bool = False) -> HandKey:
+    """The speaker's rest of this ``kind`` for ``hand`` (``one_side``: the preferred hand
+    hangs, the other rests in front); ``low``: a relaxed low hold in front, between close
+    units."""
+    if kind == "one_side":
+        kind = "sides" if hand == style.preferred_hand else "front"
+    at, elbow = _RESTS[kind]
+    at = np.asarray(at) + np.asarray(style.rest_offset_cm)
+    if low:
+        lift = np.array([-2.0, 8.0, 12.0]) if kind == "sides" else np.array([1.0, 6.0, 6.0])
+        return _hand_key(at + lift, "relaxed", "in", None, elbow="out down down back")
+    return _hand_key(at, "relaxed", "in", None, elbow=elbow)
+
+
 class _Timeline:
     """Per-part key lists, strictly increasing by at least one frame.
 
     The planner leaves room between keys; a key that would still land on or before the
     part's previous one is dropped (moving it instead would make the part jump)."""
 
-    def __init__(self, duration: float, fps: float):
+    def __init__(self, duration: float, fps: float, style: SpeakerStyle, postures: Postures):
         self.duration, self.fps = duration, fps
+        self.style, self.postures = style, postures
         self.parts: dict[str, list[tuple[int, object]]] = {}
+
+    def rest(self, hand: str, t: float, low: bool = False) -> HandKey:
+        return _rest_key(self.style, hand, self.postures.kinds[self.postures.at(t)], low)
 
     def last_time(self, part: str) -> float:
         keys = self.parts.get(part)
@@ -309,21 +395,18 @@ class _Timeline:
         return [Key(t=f / self.fps, **parts) for f, parts in sorted(by_frame.items())]
 
 
+SHOULDER = np.array([17.0, 18.0, 0.0])  # the shoulder joint, from the upper chest
+MAX_REACH_CM = 46.0  # of the arm's 54: a gesture never locks the elbow straight
+
+
 def _hand_key(at, shape: str, palm: str, fingers: str | None, elbow: str = "down out",
               lift: float = 0.0) -> HandKey:
+    at = np.asarray(at, float)
+    reach = np.linalg.norm(at - SHOULDER)
+    if reach > MAX_REACH_CM:
+        at = SHOULDER + (at - SHOULDER) * MAX_REACH_CM / reach
     return HandKey(at=[float(v) for v in at], elbow=elbow, shape=shape, palm=palm,
                    fingers=fingers or "along", lift=lift)
-
-
-def _rest_key(style: SpeakerStyle, low: bool = False) -> HandKey:
-    """The speaker's rest; ``low``: a relaxed low hold in front, between close units."""
-    at = np.asarray(REST.at) + np.asarray(style.rest_offset_cm)
-    if low:
-        return _hand_key(at + np.array([-2.0, 8.0, 12.0]), "relaxed", "in", None,
-                         elbow="out down down back")
-    return REST.model_copy(update={"at": [float(v) for v in at]})
-
-
 
 
 def _next_use(units: list[Unit], k: int, hand: str) -> float | None:
@@ -339,26 +422,36 @@ def _add_hand_unit(line: _Timeline, unit: Unit, hand: str, style: SpeakerStyle, 
     # From rest (or a low hold) up to the first raised pose; none when the hand is
     # still holding from the last unit: it then goes straight to the raised pose.
     if first - STROKE_S - PREPARATION_S > line.last_time(hand) + 0.1:
-        line.add(hand, first - STROKE_S - PREPARATION_S, _current_key(line, hand, style))
+        line.add(hand, first - STROKE_S - PREPARATION_S, _current_key(line, hand))
     for i, s in enumerate(unit.strokes):
-        size = amp * (4.0 + 9.0 * min(s.strength, 1.3))
-        x = unit.home[0] + rng.uniform(-2.0, 2.0) * amp
-        raised = [x, unit.home[1] + 0.6 * size, unit.home[2] - 0.25 * size]
-        down = [x, unit.home[1] - 0.4 * size, unit.home[2] + 0.2 * size]
+        size = min(amp * (9.0 + 17.0 * min(s.strength, 1.3)), MAX_STROKE_CM)
+        # Successive strokes of a unit wander about its home, so that no two are alike.
+        centre = unit.home + rng.normal(0.0, 4.0, 3) * amp * np.array([1.5, 1.0, 0.7])
+        raised = _apart(centre - 0.6 * size * unit.beat, unit)
+        down = _apart(centre + 0.4 * size * unit.beat, unit)
+        shape = unit.shape if rng.random() < 0.6 else _STROKE_SHAPES[int(rng.integers(5))]
         if s.time - STROKE_S > line.last_time(hand) + 0.1:  # else it rebounds off the last
             line.add(hand, s.time - STROKE_S,
                      _hand_key(raised, unit.prep_shape, unit.palm, unit.fingers))
-        line.add(hand, s.time, _hand_key(down, unit.shape, unit.palm, unit.fingers,
+        line.add(hand, s.time, _hand_key(down, shape, unit.palm, unit.fingers,
                                          lift=1.5 * s.strength * amp))
         following = unit.strokes[i + 1].time if i + 1 < len(unit.strokes) else next_use
         room = (following if following is not None else line.duration - END_REST_S) - s.time
-        rebound = [x, down[1] + 0.2 * size, down[2] - 0.1 * size]
+        rebound = _apart(down - 0.25 * size * unit.beat, unit)
         if i + 1 < len(unit.strokes):
             if room > 2 * STROKE_S + 0.15:
-                line.add(hand, s.time + min(0.3, 0.4 * room),
+                line.add(hand, s.time + min(0.3, 0.3 * room),
                          _hand_key(rebound, unit.prep_shape, unit.palm, unit.fingers))
         else:
             _end_unit(line, unit, hand, style, s.time, rebound, next_use, rng)
+
+
+def _apart(at: np.ndarray, unit: Unit, min_side_cm: float = 8.0) -> np.ndarray:
+    """Both hands of a two-handed unit stay on their own side of the midline."""
+    if len(unit.hands) == 2 and at[0] < min_side_cm:
+        at = at.copy()
+        at[0] = min_side_cm
+    return at
 
 
 def _end_unit(line: _Timeline, unit: Unit, hand: str, style: SpeakerStyle, last: float,
@@ -369,14 +462,15 @@ def _end_unit(line: _Timeline, unit: Unit, hand: str, style: SpeakerStyle, last:
     hold = min(0.3 + rng.uniform(0.0, 0.2), 0.35 * min(gap, end_room))
     line.add(hand, last + hold, _hand_key(rebound, unit.prep_shape, unit.palm, unit.fingers))
     if gap >= FULL_REST_GAP_S:
-        line.add(hand, last + hold + min(RETRACTION_S, end_room - hold), _rest_key(style))
+        t = last + hold + min(RETRACTION_S, end_room - hold)
+        line.add(hand, t, line.rest(hand, t))
     elif gap >= LOW_HOLD_GAP_S:
-        line.add(hand, last + hold + 0.45, _rest_key(style, low=True))
+        line.add(hand, last + hold + 0.45, line.rest(hand, last, low=True))
 
 
-def _current_key(line: _Timeline, hand: str, style: SpeakerStyle) -> HandKey:
+def _current_key(line: _Timeline, hand: str) -> HandKey:
     keys = line.parts.get(hand)
-    return keys[-1][1] if keys else _rest_key(style)
+    return keys[-1][1] if keys else line.rest(hand, 0.0)
 
 
 def _add_torso(line: _Timeline, unit: Unit, style: SpeakerStyle) -> None:
@@ -412,14 +506,15 @@ def _add_head(line: _Timeline, plan: GesturePlan, style: SpeakerStyle,
         line.add("head", plan.units[-1].end + 0.8, [0.0, 0.3 * yaw, 0.0])
 
 
-def plan_keys(plan: GesturePlan, style: SpeakerStyle, seed: int = 0, fps: float = FPS
-              ) -> list[Key]:
+def plan_keys(plan: GesturePlan, style: SpeakerStyle, postures: Postures, seed: int = 0,
+              fps: float = FPS) -> list[Key]:
     rng = np.random.default_rng([seed, 1])
-    line = _Timeline(plan.duration, fps)
+    line = _Timeline(plan.duration, fps, style, postures)
     settle = min(0.35, plan.duration / 3)
     if not plan.units or plan.units[0].start - STROKE_S - PREPARATION_S > settle + 0.1:
         for hand in HANDS:  # settle from the neutral rest into this speaker's rest
-            line.add(hand, settle, _rest_key(style))
+            line.add(hand, settle, line.rest(hand, settle))
+    _add_rest_changes(line, plan)
     for k, unit in enumerate(plan.units):
         for hand in unit.hands:
             scale = 1.0 if hand == style.preferred_hand or len(unit.hands) == 1 else 0.8
@@ -428,21 +523,33 @@ def plan_keys(plan: GesturePlan, style: SpeakerStyle, seed: int = 0, fps: float 
     _add_head(line, plan, style, rng)
     for hand in HANDS:
         if line.last_time(hand) < plan.duration - END_REST_S - 0.3:
-            line.add(hand, plan.duration - END_REST_S, _rest_key(style))
+            line.add(hand, plan.duration - END_REST_S, line.rest(hand, plan.duration))
     return line.keys()
+
+
+def _add_rest_changes(line: _Timeline, plan: GesturePlan) -> None:
+    """A hand at rest when the posture shifts moves to the new rest (keys in time order:
+    only into the stretches of the clip before the first unit that uses it)."""
+    for hand in HANDS:
+        first = next((u.start for u in plan.units if hand in u.hands), plan.duration)
+        for start in line.postures.starts[1:]:
+            if start + 0.8 < first - STROKE_S - PREPARATION_S - 0.1:
+                line.add(hand, start + 0.8, line.rest(hand, start))
 
 
 # -- motion ------------------------------------------------------------------------------------
 def plan_to_motion(plan: GesturePlan, style: SpeakerStyle, seed: int = 0,
                    skeleton: Skeleton | None = None, fps: float = FPS) -> Motion:
     skeleton = skeleton if skeleton is not None else default_skeleton()
-    keys = plan_keys(plan, style, seed, fps)
+    postures = plan_postures(plan.duration, style, seed)
+    keys = plan_keys(plan, style, postures, seed, fps)
     # model_construct: a procedural clip may be longer than a library gesture (12 s cap);
     # the keys themselves are validated Key objects.
     clip = AuthoredClip.model_construct(duration=plan.duration, keys=keys or [Key(t=0.1)],
                                         phases=Phases(stroke=(0.0, 0.1), hold=0.1))
     motion = solve_clip(clip, skeleton, fps, seed=f"procedural-{seed}")
-    return shift_weight(motion, style.weight_shift_cm, np.random.default_rng([seed, 2]))
+    motion = liven_spine(motion, plan, style, np.random.default_rng([seed, 4]))
+    return shift_weight(motion, postures, style, np.random.default_rng([seed, 2]))
 
 
 def procedural_motion(words: Words, beats: np.ndarray, loudness: Loudness,
@@ -454,23 +561,88 @@ def procedural_motion(words: Words, beats: np.ndarray, loudness: Loudness,
     return plan_to_motion(plan, style, seed, skeleton, fps), plan
 
 
+# -- the spine and head ---------------------------------------------------------------------
+SPINE_NOISE_S = 0.4  # time scale of the spine's drift
+HEAD_NOISE_S = 0.3
+
+
+def smooth_noise(frames: int, fps: float, scale_s: float, rng: np.random.Generator,
+                 dims: int = 3) -> np.ndarray:
+    """Gaussian-filtered white noise ``[frames, dims]`` with unit std per dimension."""
+    pad = round(3 * scale_s * fps)
+    noise = gaussian_over_time(rng.normal(size=(frames + 2 * pad, dims)), scale_s * fps)
+    noise = noise[pad:pad + frames]
+    return noise / np.maximum(noise.std(axis=0, keepdims=True), 1e-9)
+
+
+def gesturing(plan: GesturePlan, t: np.ndarray, fps: float, margin_s: float = 0.6
+              ) -> np.ndarray:
+    """0 .. 1 per time: how much the speaker is inside a gesture unit (smoothed)."""
+    inside = np.zeros(len(t))
+    for unit in plan.units:
+        inside[(t >= unit.start - margin_s) & (t <= unit.end + margin_s)] = 1.0
+    return gaussian_over_time(inside, 0.25 * fps)
+
+
+def liven_spine(motion: Motion, plan: GesturePlan, style: SpeakerStyle,
+                rng: np.random.Generator) -> Motion:
+    """The spine sways, twists and leans into each stroke, the head drifts and turns; both
+    more while gesturing. Rotations are added on top of the solved ones, so the arms ride
+    along with the chest as a body's do."""
+    n, fps = motion.num_frames, motion.fps
+    t = np.arange(n) / fps
+    active = gesturing(plan, t, fps)
+    spine = style.spine_deg * (0.5 + 0.5 * active)[:, None] * np.array([1.0, 1.3, 0.6]) \
+        * smooth_noise(n, fps, SPINE_NOISE_S, rng)  # [pitch, yaw, roll]
+    for s in plan.strokes:  # lean into the stroke: a pitch bump that peaks on the beat
+        spine[:, 0] += 0.6 * style.spine_deg * min(s.strength, 1.2) \
+            * np.exp(-0.5 * ((t - s.time) / 0.15) ** 2)
+    head = style.head_deg * (0.4 + 0.6 * active)[:, None] * np.array([0.8, 1.2, 0.5]) \
+        * smooth_noise(n, fps, HEAD_NOISE_S, rng)
+    sk, out = motion.skeleton, motion.copy()
+    for name, part, share in (("Chest", spine, 0.45), ("Chest2", spine, 0.55),
+                              ("Neck", head, 0.4), ("Head", head, 0.6)):
+        j = sk.index(name)
+        out.rotations[:, j] = quat_mul(out.rotations[:, j], body_angles_to_quats(share * part))
+    return out
+
+
 # -- weight shifts ---------------------------------------------------------------------------
-def shift_weight(motion: Motion, amount_cm: float, rng: np.random.Generator) -> Motion:
-    """Slow sideways pelvis shifts with a matching hip roll; the legs are re-aimed so that
-    the feet stay planted and flat, and the chest counter-rolls to keep the torso upright."""
+SHIFT_S = 1.0  # how long a posture shift takes
+HIPS_SWAY_DEG = 1.2  # the pelvis's small rocking between shifts
+
+
+def _stepped(postures: Postures, values: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Values of the stretches, each change eased over SHIFT_S from the stretch's start."""
+    out = np.full(len(t), float(values[0]))
+    for k in range(1, len(values)):
+        u = np.clip((t - postures.starts[k]) / SHIFT_S, 0.0, 1.0)
+        out += (values[k] - values[k - 1]) * u * u * (3 - 2 * u)
+    return out
+
+
+def shift_weight(motion: Motion, postures: Postures, style: SpeakerStyle,
+                 rng: np.random.Generator) -> Motion:
+    """The pelvis moves sideways from foot to foot at each posture shift, sways a little
+    between, rolls with the shift and turns; the legs are re-aimed so that the feet stay
+    planted and flat, and the chest counter-rolls to keep the torso upright."""
     sk = motion.skeleton
     t = np.arange(motion.num_frames) / motion.fps
-    periods, phases = rng.uniform(6.0, 13.0, 2), rng.uniform(0, 2 * np.pi, 2)
-    shift = amount_cm * (0.7 * np.sin(2 * np.pi * t / periods[0] + phases[0])
-                         + 0.3 * np.sin(2 * np.pi * t / periods[1] + phases[1]))
+    amount = max(style.weight_shift_cm, 1e-6)
+    period, phase = rng.uniform(5.0, 9.0), rng.uniform(0, 2 * np.pi)
+    shift = _stepped(postures, postures.pelvis_cm, t) \
+        + 0.25 * amount * np.sin(2 * np.pi * t / period + phase)
+    sway = np.radians(HIPS_SWAY_DEG) * smooth_noise(len(t), motion.fps, SPINE_NOISE_S, rng)
+    yaw = np.radians(_stepped(postures, postures.yaw_deg, t)) + sway[:, 1]
     ankles_before = motion.positions()[:, [sk.index("LeftAnkle"), sk.index("RightAnkle")]]
     out = motion.copy()
     out.root_translation[:, 0] += shift
-    roll = np.radians(0.8) * shift / max(amount_cm, 1e-6)  # hips drop on the unloaded side
-    hips_roll = axis_angle_to_quat(np.stack([0 * roll, 0 * roll, roll], 1))
-    chest_counter = axis_angle_to_quat(np.stack([0 * roll, 0 * roll, -0.8 * roll], 1))
+    roll = np.radians(1.5) * shift / amount + sway[:, 2]  # hips drop on the unloaded side
+    zero = 0 * roll
+    hips_turn = axis_angle_to_quat(np.stack([sway[:, 0], yaw, roll], 1))
+    chest_counter = axis_angle_to_quat(np.stack([zero, zero, -0.8 * roll], 1))
     hips, chest = sk.index("Hips"), sk.index("Chest")
-    out.rotations[:, hips] = quat_mul(hips_roll, out.rotations[:, hips])
+    out.rotations[:, hips] = quat_mul(hips_turn, out.rotations[:, hips])
     out.rotations[:, chest] = quat_mul(chest_counter, out.rotations[:, chest])
     _plant_feet(out, ankles_before[0])
     return out

@@ -43,6 +43,7 @@ from scipy.interpolate import PchipInterpolator
 
 from semgest.library.handshapes import SHAPES, shape_rotations
 from semgest.library.ik import ArmChain, arm_chain, frame_from, limit_wrist, solve_arm
+from semgest.motion.limits import spread_forearm_twist
 from semgest.motion.motion import Motion
 from semgest.motion.rotations import euler_to_quat, matrix_to_quat
 from semgest.motion.skeleton import Skeleton
@@ -298,10 +299,10 @@ def solve_clip(clip: AuthoredClip, skeleton: Skeleton, fps: float = 60.0,
     for side in SIDES:
         _pose_arm(rot, skeleton, tracks[side], frames, side, t, rng)
         _pose_fingers(rot, skeleton, tracks[side], side, t)
-    return Motion(skeleton, fps, root, rot)
+    return spread_forearm_twist(Motion(skeleton, fps, root, rot))
 
 
-def _euler_quats(angles_deg: np.ndarray) -> np.ndarray:
+def body_angles_to_quats(angles_deg: np.ndarray) -> np.ndarray:
     """[pitch, yaw, roll] (our sign conventions) to quaternions, yaw then pitch then roll."""
     pitch, yaw, roll = angles_deg[:, 0], angles_deg[:, 1], angles_deg[:, 2]
     return euler_to_quat(np.stack([yaw, pitch, -roll], 1), "YXZ")
@@ -317,7 +318,7 @@ def _pose_spine(rot, skeleton, clip, variation, t, rng) -> None:
     head[:, 0] -= 0.6 * BREATH_DEG * np.sin(2 * np.pi * t / BREATH_PERIOD + phase)  # keep gaze
     for name, part, share in (("Chest", torso, 0.4), ("Chest2", torso, 0.6),
                               ("Neck", head, 0.4), ("Head", head, 0.6)):
-        rot[:, skeleton.index(name)] = _euler_quats(share * part)
+        rot[:, skeleton.index(name)] = body_angles_to_quats(share * part)
 
 
 def _pose_collars(rot, skeleton, tracks, t) -> None:

@@ -65,6 +65,8 @@ def _render(args: argparse.Namespace) -> None:
 
     motion = load_motion(args.motion)
     compare = load_motion(args.compare) if args.compare else None
+    labels = [Path(args.motion).name, Path(args.compare).name] if compare is not None else None
+    view = args.view or ("full" if compare is not None else "upper")
     out = Path(args.output)
     if args.frames:
         if out.suffix.lower() != ".png":
@@ -73,11 +75,13 @@ def _render(args: argparse.Namespace) -> None:
         bad = [f for f in frames if not 0 <= f < motion.num_frames]
         if bad:
             raise SemgestError(f"frame {bad[0]} is outside 0..{motion.num_frames - 1}", args.motion)
-        render_contact_sheet(motion, frames, out, compare=compare)
+        render_contact_sheet(motion, frames, out, compare=compare, view=view,
+                             panel_labels=labels)
     else:
         if out.suffix.lower() != ".mp4":
             raise SemgestError("video output is MP4 (use a .mp4 name, or --frames for a PNG)", out)
-        render_video(motion, out, audio=args.audio, compare=compare, fps=args.fps)
+        render_video(motion, out, audio=args.audio, compare=compare, fps=args.fps, view=view,
+                     labels=labels)
     print(f"wrote {out}")
 
 
@@ -621,6 +625,9 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--compare", type=Path, help="a second motion shown side by side")
     render.add_argument("--frames", help="comma-separated frames for a contact sheet, e.g. 0,30,60")
     render.add_argument("--fps", type=float, help="video frame rate (default: motion's, max 30)")
+    render.add_argument("--view", choices=["upper", "full"],
+                        help="hips to head, or the whole body with the feet and floor "
+                             "(default: full with --compare, else upper)")
     render.set_defaults(func=_render)
     _add_library_commands(sub)
     _add_audio_commands(sub)

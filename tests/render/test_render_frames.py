@@ -158,3 +158,19 @@ def test_real_bandai_clip_has_no_floor_bone_and_no_fingers(bandai_dir, pixels):
     image = renderer.render(40)
     assert pixels.finger(image).sum() == 0
     assert pixels.drawn(image).mean() > 0.05
+
+
+def test_compare_draws_both_motions_through_one_camera(humanoid):
+    """A character twice as large is drawn twice as large beside the other, not refitted."""
+    small = humanoid()
+    large = small.copy()
+    large.skeleton = small.skeleton.copy()
+    large.skeleton.offsets = small.skeleton.offsets * 2.0
+    large.root_translation = small.root_translation * 2.0
+    renderer = FrameRenderer(small, compare=large, view="full", size=(200, 200))
+    heights = []
+    for panel in renderer.panels:
+        head, hips = panel.motion.skeleton.index("Head"), panel.motion.skeleton.index("Hips")
+        px, _ = panel.camera.project(panel.figure.points[0, [head, hips]])
+        heights.append(np.linalg.norm(px[0] - px[1]))
+    assert heights[1] == pytest.approx(2.0 * heights[0], rel=0.15)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -49,11 +49,13 @@ class Panel:
 
 
 def make_panel(motion: Motion, size: tuple[int, int], view: str,
-               style: Style = DEFAULT_STYLE) -> Panel:
+               style: Style = DEFAULT_STYLE, camera: Camera | None = None,
+               figure: Figure | None = None) -> Panel:
+    """``camera`` (at output resolution): a given one instead of one fitted to the motion."""
     if motion.num_frames == 0:
         raise SemgestError("the motion has no frames to render")
-    fig = build_figure(motion, style)
-    camera = fit_camera(_framed_points(fig, view), size).scaled(SUPERSAMPLE)
+    fig = figure if figure is not None else build_figure(motion, style)
+    camera = (camera or fit_camera(_framed_points(fig, view), size)).scaled(SUPERSAMPLE)
     floor_y = float(np.nanmin(fig.points[:, fig.body, 1])) if view == "full" else None
     centre = np.nanmean(fig.points[:, fig.pelvis], axis=0)
     reference = float(np.mean(camera.depth_and_plane(fig.points)[0]))
@@ -74,6 +76,27 @@ def _framed_points(fig: Figure, view: str) -> np.ndarray:
     return upper if len(upper) and np.ptp(upper[:, 1]) > 0.3 * span else every
 
 
+def _framing_centre(points: np.ndarray) -> np.ndarray:
+    """The middle of the framed points' box on the ground, at the floor's height."""
+    lo, hi = np.nanmin(points, axis=0), np.nanmax(points, axis=0)
+    return np.array([(lo[0] + hi[0]) / 2, 0.0, (lo[2] + hi[2]) / 2])
+
+
+def side_by_side_panels(motions: Sequence[Motion], size: tuple[int, int], view: str,
+                        style: Style = DEFAULT_STYLE) -> list[Panel]:
+    """One panel per motion, all through the same camera (each centred on its own motion
+    across the ground): a character drawn taller is taller."""
+    figures = [build_figure(m, style) for m in motions if m.num_frames > 0]
+    if len(figures) != len(motions):
+        raise SemgestError("the motion has no frames to render")
+    framed = [_framed_points(f, view) for f in figures]
+    centres = [_framing_centre(p) for p in framed]
+    shared = fit_camera(np.concatenate([p - c for p, c in zip(framed, centres, strict=True)]),
+                        size)
+    return [make_panel(m, size, view, style, replace(shared, position=shared.position + c), f)
+            for m, f, c in zip(motions, figures, centres, strict=True)]
+
+
 class FrameRenderer:
     """Renders frames of a motion, optionally beside a second one, with text overlays."""
 
@@ -92,7 +115,8 @@ class FrameRenderer:
         size = check_size(size)
         check_view(view)
         self.motion = motion
-        self.panels = [make_panel(m, size, view, style) for m in (motion, compare) if m is not None]
+        self.panels = ([make_panel(motion, size, view, style)] if compare is None
+                       else side_by_side_panels([motion, compare], size, view, style))
         self.captions = check_captions(captions)
         self.title = title
         self.labels = _labels(labels, len(self.panels))

@@ -243,7 +243,7 @@ def _train_tokenizer(args: argparse.Namespace) -> None:
     out = train_tokenizer(
         args.data, args.output, args.preset, resume=args.resume, max_minutes=args.max_minutes,
         quantizer=args.quantizer, transformer=False if args.no_transformer else None,
-        seed=args.seed, init_from=args.init_from,
+        seed=args.seed, init_from=args.init_from, max_steps=args.max_steps,
     )
     print(f"wrote {out}")
 
@@ -370,6 +370,9 @@ def _add_training_commands(sub) -> None:
     tok.add_argument("-o", "--output", type=Path, required=True)
     tok.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     tok.add_argument("--max-minutes", type=float, help="stop (with a checkpoint) after this")
+    tok.add_argument("--max-steps", type=int,
+                     help="the run's length in steps (the learning rate decays over it); "
+                          "default: the preset's")
     tok.add_argument("--quantizer", choices=["rvq", "vq"], help="vq: one codebook (ablation)")
     tok.add_argument("--no-transformer", action="store_true", help="convolutions only")
     tok.add_argument("--seed", type=int)
@@ -578,6 +581,13 @@ def _data_synthetic(args: argparse.Namespace) -> None:
           f"{manifest['total_seconds'] / 60:.1f} min of synthetic speech and motion")
 
 
+def _data_coverage(args: argparse.Namespace) -> None:
+    from semgest.data.coverage import build_coverage
+
+    count = build_coverage(args.output, minutes=args.minutes, seed=args.seed)
+    print(f"wrote {args.output}: {count} clips of pose-space coverage motion")
+
+
 def _add_data_commands(sub) -> None:
     data = sub.add_parser("data", help="build datasets")
     what = data.add_subparsers(dest="data_command", metavar="ACTION", required=True)
@@ -592,6 +602,12 @@ def _add_data_commands(sub) -> None:
                      help="spread in seconds of each clip's lead-in silence (half of it for "
                      "pauses and the tail; default 1.5); 0: the same silences in every clip")
     syn.add_argument("--max-clips", type=int)
+    cov = what.add_parser("coverage", help="motion through the arms' whole reach with every "
+                          "hand shape (the tokenizer's pose coverage; no speech)")
+    cov.add_argument("-o", "--output", type=Path, required=True)
+    cov.add_argument("--minutes", type=float, default=30.0, help="how much (default 30)")
+    cov.add_argument("--seed", type=int, default=0)
+    cov.set_defaults(func=_data_coverage)
     syn.set_defaults(func=_data_synthetic)
 
 

@@ -203,17 +203,44 @@ def test_silences_vary_per_clip_within_the_jitter_and_are_fixed_by_the_seed():
         Silence.drawn(-1.0, seed=0)
 
 
-def test_clips_built_before_silences_varied_still_count_as_complete(tmp_path):
-    from semgest.data.synthetic import _plan_meta, clip_complete, clip_paths
+def test_clips_built_before_silences_varied_keep_their_speech(tmp_path):
+    from semgest.data.synthetic import _plan_meta, clip_paths, clip_state
 
     plan = plan_clips(["Hello there."], make_speakers(1), seed=0)[0]
     meta = _plan_meta(plan)
-    del meta["silence"]  # what older builds wrote
     for path in clip_paths(tmp_path, plan.name).values():
         path.write_text(json.dumps(meta))
-    assert clip_complete(tmp_path, plan)
+    assert clip_state(tmp_path, plan) == "complete"
+    del meta["silence"], meta["motion_version"]  # what older builds wrote
+    clip_paths(tmp_path, plan.name)["meta"].write_text(json.dumps(meta))
+    assert clip_state(tmp_path, plan) == "speech"  # older motion: animated anew
     jittered = plan_clips(["Hello there."], make_speakers(1), seed=0, silence_jitter=1.0)[0]
-    assert not clip_complete(tmp_path, jittered)  # other silences: rebuilt
+    assert clip_state(tmp_path, jittered) is None  # other silences: spoken anew
+
+
+def test_a_new_style_reanimates_a_clip_from_its_own_speech(tmp_path, monkeypatch):
+    import dataclasses
+
+    import semgest.data.synthetic as synthetic
+
+    plan = plan_clips(["Hello there, this is a test."], make_speakers(1), seed=0)[0]
+    words = Words([Word("hello", 0.5, 0.9), Word("there", 0.95, 1.4)])
+    spoken = []
+
+    def fake_speak(*args):
+        spoken.append(args)
+        return np.zeros(32000, np.float32) + 0.01, 16000, words
+
+    monkeypatch.setattr(synthetic, "speak", fake_speak)
+    synthetic.build_clip(tmp_path, plan)
+    assert synthetic.clip_state(tmp_path, plan) == "complete" and len(spoken) == 1
+    restyled = dataclasses.replace(plan, speaker=dataclasses.replace(
+        plan.speaker, style=SpeakerStyle(amplitude=0.5)))
+    assert synthetic.clip_state(tmp_path, restyled) == "speech"
+    meta = synthetic.build_clip(tmp_path, restyled, reuse_speech=True)
+    assert len(spoken) == 1  # not spoken again
+    assert meta["style"]["amplitude"] == 0.5
+    assert synthetic.clip_state(tmp_path, restyled) == "complete"
 
 
 def test_reader_skips_clips_without_metadata(tmp_path):

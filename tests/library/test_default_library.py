@@ -61,7 +61,13 @@ def test_clips_solve_to_finite_limited_motion(gesture_id):
 
 
 def assert_elbow_within_hinge(quats: np.ndarray, chain) -> None:
-    local = quat_to_matrix(quats)
+    """The elbow bends only about its hinge, after the forearm's own twist (which it carries
+    for the wrist, see semgest.motion.limits) is taken off."""
+    from semgest.motion.limits import signed_twist
+    from semgest.motion.rotations import axis_angle_to_quat, quat_mul
+
+    untwist = axis_angle_to_quat(-np.outer(signed_twist(quats, chain.bone_dir), chain.bone_dir))
+    local = quat_to_matrix(quat_mul(quats, untwist))
     assert np.allclose(local @ chain.hinge, chain.hinge, atol=1e-6)  # only about the hinge
     bent = local @ chain.bone_dir
     flex = np.degrees(np.arctan2(np.cross(chain.bone_dir, bent) @ chain.hinge,

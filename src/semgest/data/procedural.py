@@ -41,9 +41,10 @@ from semgest.motion.skeletons import default_skeleton
 from semgest.retrieval.corpus import STOPWORDS
 
 FPS = 60.0
+PROCEDURAL_VERSION = 2  # recorded in each synthetic clip: a change re-animates a corpus
 HANDS = ("left", "right")
 
-MAX_STROKE_CM = 30.0  # real strokes peak near 250 cm/s
+MAX_STROKE_CM = 34.0  # real strokes peak near 250 cm/s
 STROKE_S = 0.2  # the stroke: from the raised preparation pose down onto the beat
 PREPARATION_S = 0.45  # from rest (or a low hold) up to the first raised pose of a unit
 RETRACTION_S = 0.6
@@ -83,6 +84,7 @@ class SpeakerStyle:
     spine_deg: float = 5.0  # the spine's sway, twist and lean with the speech
     head_deg: float = 7.0  # the head's drift and turns
     weight_shift_cm: float = 3.0
+    stance_cm: float = 6.0  # each foot this far out from under its hip
     posture_shift_s: float = 6.0  # mean time between shifts of weight and rest pose
     head_turn_deg: float = 8.0
 
@@ -117,8 +119,8 @@ def random_style(rng: np.random.Generator, name: str) -> SpeakerStyle:
         gesture_space=u(0.8, 1.3),
         rest_offset_cm=(u(-1.5, 2.0), u(-1.5, 2.0), u(-1.0, 3.0)), rest_kinds=tuple(kinds),
         nod_deg=u(4.0, 10.0), openness=u(0.2, 0.95), lean_deg=u(1.5, 5.0),
-        spine_deg=u(3.5, 6.5), head_deg=u(5.0, 9.0), weight_shift_cm=u(1.5, 4.5),
-        posture_shift_s=u(4.0, 9.0), head_turn_deg=u(4.0, 12.0),
+        spine_deg=u(4.5, 8.0), head_deg=u(6.0, 11.0), weight_shift_cm=u(1.5, 4.5),
+        stance_cm=u(2.0, 12.0), posture_shift_s=u(4.0, 9.0), head_turn_deg=u(4.0, 12.0),
     )
 
 
@@ -358,7 +360,7 @@ def _rest_key(style: SpeakerStyle, hand: str, kind: str, low: bool = False) -> H
     at, elbow = _RESTS[kind]
     at = np.asarray(at) + np.asarray(style.rest_offset_cm)
     if low:
-        lift = np.array([-2.0, 8.0, 12.0]) if kind == "sides" else np.array([1.0, 6.0, 6.0])
+        lift = np.array([-2.0, 5.0, 10.0]) if kind == "sides" else np.array([1.0, 3.0, 5.0])
         return _hand_key(at + lift, "relaxed", "in", None, elbow="out down down back")
     return _hand_key(at, "relaxed", "in", None, elbow=elbow)
 
@@ -401,10 +403,6 @@ MAX_REACH_CM = 46.0  # of the arm's 54: a gesture never locks the elbow straight
 
 def _hand_key(at, shape: str, palm: str, fingers: str | None, elbow: str = "down out",
               lift: float = 0.0) -> HandKey:
-    at = np.asarray(at, float)
-    reach = np.linalg.norm(at - SHOULDER)
-    if reach > MAX_REACH_CM:
-        at = SHOULDER + (at - SHOULDER) * MAX_REACH_CM / reach
     return HandKey(at=[float(v) for v in at], elbow=elbow, shape=shape, palm=palm,
                    fingers=fingers or "along", lift=lift)
 
@@ -424,7 +422,7 @@ def _add_hand_unit(line: _Timeline, unit: Unit, hand: str, style: SpeakerStyle, 
     if first - STROKE_S - PREPARATION_S > line.last_time(hand) + 0.1:
         line.add(hand, first - STROKE_S - PREPARATION_S, _current_key(line, hand))
     for i, s in enumerate(unit.strokes):
-        size = min(amp * (9.0 + 17.0 * min(s.strength, 1.3)), MAX_STROKE_CM)
+        size = min(amp * (11.0 + 18.0 * min(s.strength, 1.3)), MAX_STROKE_CM)
         # Successive strokes of a unit wander about its home, so that no two are alike.
         centre = unit.home + rng.normal(0.0, 4.0, 3) * amp * np.array([1.5, 1.0, 0.7])
         raised = _apart(centre - 0.6 * size * unit.beat, unit)
@@ -447,10 +445,14 @@ def _add_hand_unit(line: _Timeline, unit: Unit, hand: str, style: SpeakerStyle, 
 
 
 def _apart(at: np.ndarray, unit: Unit, min_side_cm: float = 8.0) -> np.ndarray:
-    """Both hands of a two-handed unit stay on their own side of the midline."""
-    if len(unit.hands) == 2 and at[0] < min_side_cm:
-        at = at.copy()
-        at[0] = min_side_cm
+    """A gesture's wrist target within reach (the elbow never locks straight), both hands
+    of a two-handed unit each on their own side of the midline."""
+    at = np.array(at, float)
+    if len(unit.hands) == 2:
+        at[0] = max(at[0], min_side_cm)
+    reach = np.linalg.norm(at - SHOULDER)
+    if reach > MAX_REACH_CM:
+        at = SHOULDER + (at - SHOULDER) * MAX_REACH_CM / reach
     return at
 
 
@@ -564,6 +566,8 @@ def procedural_motion(words: Words, beats: np.ndarray, loudness: Loudness,
 # -- the spine and head ---------------------------------------------------------------------
 SPINE_NOISE_S = 0.4  # time scale of the spine's drift
 HEAD_NOISE_S = 0.3
+FINGER_NOISE_S = 0.25
+FINGER_FLUTTER_DEG = 3.0
 
 
 def smooth_noise(frames: int, fps: float, scale_s: float, rng: np.random.Generator,
@@ -604,6 +608,9 @@ def liven_spine(motion: Motion, plan: GesturePlan, style: SpeakerStyle,
                               ("Neck", head, 0.4), ("Head", head, 0.6)):
         j = sk.index(name)
         out.rotations[:, j] = quat_mul(out.rotations[:, j], body_angles_to_quats(share * part))
+    for j in sk.finger_joints:  # fingers never quite still
+        flutter = np.radians(FINGER_FLUTTER_DEG) * smooth_noise(n, fps, FINGER_NOISE_S, rng)
+        out.rotations[:, j] = quat_mul(out.rotations[:, j], axis_angle_to_quat(flutter))
     return out
 
 
@@ -644,7 +651,8 @@ def shift_weight(motion: Motion, postures: Postures, style: SpeakerStyle,
     hips, chest = sk.index("Hips"), sk.index("Chest")
     out.rotations[:, hips] = quat_mul(hips_turn, out.rotations[:, hips])
     out.rotations[:, chest] = quat_mul(chest_counter, out.rotations[:, chest])
-    _plant_feet(out, ankles_before[0])
+    stance = np.array([[style.stance_cm, 0.0, 0.0], [-style.stance_cm, 0.0, 0.0]])
+    _plant_feet(out, ankles_before[0] + stance)
     return out
 
 

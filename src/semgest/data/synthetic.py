@@ -9,7 +9,9 @@ dev and test stay unseen) spoken by piper (exact word timings) in several "speak
 A folder holds, per clip, ``NAME.wav``, ``NAME.words.json``, ``NAME.bvh`` (default
 skeleton, 60 fps) and ``NAME.meta.json`` (written last: a clip is complete when it is
 there), plus ``manifest.json`` and a ``README.md`` that says the data is synthetic.
-Building resumes: complete clips are skipped. Read it with
+Building resumes: complete clips are skipped, and a clip whose speech is as planned but
+whose motion was made by another style, seed or version of the procedural motion keeps
+its speech and is animated anew. Read it with
 ``open_dataset("synthetic:DIR")`` or :func:`load_synthetic`.
 
 Silence varies per clip: the lead-in before the speech, the pauses between its sentences
@@ -36,7 +38,7 @@ import numpy as np
 
 from semgest.audio.transcript import Word, Words
 from semgest.audio.tts import SENTENCE_PAUSE_S
-from semgest.data.procedural import SpeakerStyle, random_style
+from semgest.data.procedural import PROCEDURAL_VERSION, SpeakerStyle, random_style
 from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path, write_text_atomic
 
@@ -200,48 +202,67 @@ def clip_paths(out_dir: Path, name: str) -> dict[str, Path]:
             "bvh": out_dir / f"{name}.bvh", "meta": out_dir / f"{name}{META_SUFFIX}"}
 
 
-def clip_complete(out_dir: Path, plan: ClipPlan) -> bool:
-    """All four files are there and the metadata says they were made from this plan (a
-    build with other settings reuses names for other sentences)."""
+def clip_state(out_dir: Path, plan: ClipPlan) -> str | None:
+    """"complete": all four files are there and the metadata says they were made from this
+    plan (a build with other settings reuses names for other sentences); "speech": the
+    speech is this plan's but the motion was made another way (another style, seed or
+    procedural version); None: nothing to reuse."""
     paths = clip_paths(out_dir, plan.name)
-    if not all(p.is_file() for p in paths.values()):
-        return False
+    if not all(paths[k].is_file() for k in ("wav", "words", "meta")):
+        return None
     try:
         meta = json.loads(paths["meta"].read_text(encoding="utf-8"))
     except (OSError, ValueError):
-        return False
-    return _plan_fingerprint(meta) == _plan_fingerprint(_plan_meta(plan))
+        return None
+    wanted = _plan_meta(plan)
+    if _fingerprint(meta, SPEECH_KEYS) != _fingerprint(wanted, SPEECH_KEYS):
+        return None
+    same_motion = _fingerprint(meta, MOTION_KEYS) == _fingerprint(wanted, MOTION_KEYS)
+    return "complete" if same_motion and paths["bvh"].is_file() else "speech"
+
+
+SPEECH_KEYS = ("sentences", "length_scale", "pitch_semitones", "silence")
+MOTION_KEYS = ("seed", "style", "motion_version")
 
 
 def _plan_meta(plan: ClipPlan) -> dict:
     return {"sentences": list(plan.sentences), "seed": plan.seed,
             "length_scale": plan.speaker.length_scale,
             "pitch_semitones": plan.speaker.pitch_semitones,
-            "style": plan.speaker.style.to_json(), "silence": plan.silence.to_json()}
+            "style": plan.speaker.style.to_json(), "silence": plan.silence.to_json(),
+            "motion_version": PROCEDURAL_VERSION}
 
 
-def _plan_fingerprint(meta: dict) -> str:
-    keys = ("sentences", "seed", "length_scale", "pitch_semitones", "style")
+def _fingerprint(meta: dict, keys: tuple[str, ...]) -> str:
     fingerprint = {k: meta.get(k) for k in keys}
-    # Clips built before silences varied had the default silence and say nothing of it.
+    # Clips built before silences varied had the default silence and say nothing of it;
+    # those built before the procedural motion had versions were version 1.
     fingerprint["silence"] = meta.get("silence", Silence().to_json())
-    return json.dumps(fingerprint, sort_keys=True)
+    fingerprint["motion_version"] = meta.get("motion_version", 1)
+    return json.dumps({k: fingerprint[k] for k in keys}, sort_keys=True)
 
 
-def build_clip(out_dir: Path, plan: ClipPlan, engine: str = "auto") -> dict:
-    """Synthesise, analyse, animate and write one clip; returns its metadata."""
+def build_clip(out_dir: Path, plan: ClipPlan, engine: str = "auto",
+               reuse_speech: bool = False) -> dict:
+    """Synthesise (or, with ``reuse_speech``, read back), analyse, animate and write one
+    clip; returns its metadata."""
     import soundfile as sf
 
     from semgest.audio.beats import audio_beats
+    from semgest.audio.transcript import read_json
     from semgest.data.procedural import loudness_envelope, procedural_motion
     from semgest.motion.bvh import save_bvh
 
     paths = clip_paths(out_dir, plan.name)
-    audio, sr, words = speak(plan.sentences, plan.speaker.length_scale,
-                             plan.speaker.pitch_semitones, engine, plan.silence)
-    with atomic_path(paths["wav"]) as tmp:
-        sf.write(tmp, np.clip(audio, -1.0, 1.0), sr, subtype="PCM_16", format="WAV")
-    words.save_json(paths["words"])
+    if reuse_speech:
+        audio, sr = sf.read(paths["wav"], dtype="float32")
+        words = read_json(paths["words"])
+    else:
+        audio, sr, words = speak(plan.sentences, plan.speaker.length_scale,
+                                 plan.speaker.pitch_semitones, engine, plan.silence)
+        with atomic_path(paths["wav"]) as tmp:
+            sf.write(tmp, np.clip(audio, -1.0, 1.0), sr, subtype="PCM_16", format="WAV")
+        words.save_json(paths["words"])
     beats = audio_beats(paths["wav"])
     seconds = len(audio) / sr
     motion, gesture_plan = procedural_motion(words, beats, loudness_envelope(audio, sr),
@@ -304,10 +325,11 @@ def build_synthetic_corpus(out_dir: str | Path, sentences: list[str] | None = No
     bar = tqdm(plans, desc="synthetic clips", unit="clip", disable=not progress)
     for plan in bar:
         meta_path = clip_paths(out_dir, plan.name)["meta"]
-        if clip_complete(out_dir, plan):
+        state = clip_state(out_dir, plan)
+        if state == "complete":
             metas.append(json.loads(meta_path.read_text(encoding="utf-8")))
         else:
-            metas.append(build_clip(out_dir, plan, engine))
+            metas.append(build_clip(out_dir, plan, engine, reuse_speech=state == "speech"))
         bar.set_postfix(speech_min=f"{sum(m['seconds'] for m in metas) / 60:.1f}")
     manifest = _manifest(metas, voices, seed, engine, time.monotonic() - started)
     manifest["share"] = share

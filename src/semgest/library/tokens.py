@@ -24,7 +24,7 @@ from semgest.library.library import Library
 from semgest.motion.motion import Motion
 
 STROKE_SECONDS = 1.0
-CACHE_VERSION = 2  # bump when what an entry holds or how it is cropped changes
+CACHE_VERSION = 3  # bump when what an entry holds, how it is cropped or solved changes
 PARTS = ("body", "hands")
 
 

@@ -86,8 +86,13 @@ def test_table_two_structure_and_the_ablations_order(items, scorers, tmp_path):
     assert result["omitted"] == {} and result["naive_adapter"] == str(adapter)
     json.dumps(result)
 
+    stats = result["motion_statistics"]
+    assert set(stats) == set(table)
+    assert stats["ours"]["beat_align"] == pytest.approx(ba["ours"], abs=1e-9)
+    assert stats["ours"]["wrist_speed"] > 0
     report = (tmp_path / "report" / "report.md").read_text()
     assert "| Ours (w/o semantic alignment) |" in report and "±" in report
+    assert "## Motion statistics: ours" in report and "mean wrist speed" in report
     for png in ("metrics.png", "beats.png"):
         data = (tmp_path / "report" / png).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000

@@ -118,6 +118,23 @@ def plot_beats(item, motions: dict[str, Any], path: Path, seconds: float = 12.0)
     return path
 
 
+def motion_statistics_section(result: dict[str, Any]) -> list[str]:
+    """How lifelike each system moves (:mod:`semgest.eval.motion_stats`), mean over items
+    and runs, each beside the ground truth when the data has it."""
+    from semgest.eval.motion_stats import compare_statistics, statistics_table
+
+    stats = result.get("motion_statistics") or {}
+    reference = stats.get("ground_truth")
+    lines = []
+    for system, values in stats.items():
+        if system == "ground_truth":
+            continue
+        rows = compare_statistics(values, reference)
+        names = (system, "ground truth")
+        lines += [f"## Motion statistics: {system}", "", statistics_table(rows, names), ""]
+    return lines
+
+
 def write_report(result: dict[str, Any], out_dir: str | Path, *, example_item=None,
                  example_motions: dict[str, Any] | None = None) -> Path:
     """Write ``report.md`` (+ PNGs) into ``out_dir``; returns the report's path."""
@@ -148,6 +165,7 @@ def write_report(result: dict[str, Any], out_dir: str | Path, *, example_item=No
         "`semgest.audio.beats`.",
         "- L1 div: mean pairwise L1 of root-relative joint positions between sentence "
         "segments (cm).", "",
+        *motion_statistics_section(result),
         *images, "",
     ])
     path = out / "report.md"

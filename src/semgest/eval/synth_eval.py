@@ -275,6 +275,7 @@ def score_motions(items: Sequence[EvalItem], motions: Sequence[Motion], scorers:
     }
     if gestures is not None:
         out["gestures_per_item"] = float(np.mean(gestures))
+    out["motion_statistics"] = mean_motion_statistics(items, motions)
     if scorers.fgd_encoder is not None and real_segments and len(segments) >= 2:
         real = scorers.fgd_encoder.embed(real_segments)
         gen = scorers.fgd_encoder.embed(segments)
@@ -284,6 +285,16 @@ def score_motions(items: Sequence[EvalItem], motions: Sequence[Motion], scorers:
 
         out["sc"] = float(np.mean(semantic_scores(scorers.sc_encoder, segments, texts)))
     return out
+
+
+def mean_motion_statistics(items: Sequence[EvalItem], motions: Sequence[Motion]
+                           ) -> dict[str, float]:
+    """:mod:`semgest.eval.motion_stats` of each motion, averaged over the items."""
+    from semgest.eval.motion_stats import motion_statistics
+
+    stats = [motion_statistics(m, it.audio_beat_times()) for it, m in
+             zip(items, motions, strict=True)]
+    return {name: float(np.nanmean([s[name] for s in stats])) for name in stats[0]}
 
 
 def _finite(x: float) -> float | None:
@@ -402,6 +413,9 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
         "omitted": omitted,
         "beat_align_sigma_s": sigma, "option_overrides": option_overrides or {},
         "table": table, "per_run": per_run,
+        "motion_statistics": {name: {k: float(np.mean([r["motion_statistics"][k] for r in rs]))
+                                     for k in rs[0]["motion_statistics"]}
+                              for name, rs in per_run.items() if rs},
     }
     if out_dir is not None:
         from semgest.eval.report import write_report

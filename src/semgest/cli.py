@@ -275,7 +275,8 @@ def _train_generator(args: argparse.Namespace) -> None:
                            "(or --finetune-semantic --init-from DIR)")
     else:
         out = train_generator(args.data, args.tokenizer, args.output, args.preset,
-                              resume=args.resume, max_minutes=args.max_minutes, seed=args.seed)
+                              resume=args.resume, max_minutes=args.max_minutes, seed=args.seed,
+                              max_steps=args.max_steps)
     print(f"wrote {out}")
 
 
@@ -396,6 +397,8 @@ def _add_training_commands(sub) -> None:
     gen.add_argument("-o", "--output", type=Path, required=True)
     gen.add_argument("--resume", action="store_true")
     gen.add_argument("--max-minutes", type=float)
+    gen.add_argument("--max-steps", type=int,
+                     help="the run's length in steps (default: the preset's)")
     gen.add_argument("--seed", type=int)
     gen.set_defaults(func=_train_generator)
     for name, what_for, default in (

@@ -33,7 +33,8 @@ from semgest.motion.skeletons import default_skeleton
 
 CLIP_SECONDS = 8.0
 SHOULDER = np.array([17.0, 18.0, 0.0])  # [side, up, forward] from the upper chest
-REACH_CM = (12.0, 50.0)  # wrist distance from the shoulder: folded .. nearly straight
+REACH_CM = (12.0, 50.0)
+TORSO_CM = 16.0  # no target closer than this to the spine's axis: not inside the body  # wrist distance from the shoulder: folded .. nearly straight
 ELBOWS = ("down out", "out", "down", "out back", "out down back", "up out", "down in")
 PALMS = ("in", "down", "up", "forward", "back", "out", "in up", "down in")
 FINGERS = ("along", "forward", "up", "in", "out", "down")
@@ -45,9 +46,11 @@ def reachable_target(rng: np.random.Generator) -> np.ndarray:
     while True:
         direction = rng.normal(size=3)
         direction /= np.linalg.norm(direction)
-        if direction[2] > -0.35 and direction[0] > -0.8:  # not behind the back or the far side
-            break
-    return SHOULDER + direction * rng.uniform(*REACH_CM)
+        target = SHOULDER + direction * rng.uniform(*REACH_CM)
+        behind = direction[2] < -0.35 or direction[0] < -0.8  # the back, the far side
+        inside = -35.0 < target[1] < 25.0 and np.hypot(target[0], target[2]) < TORSO_CM
+        if not (behind or inside):
+            return target
 
 
 def _hand(rng: np.random.Generator) -> HandKey:

@@ -45,3 +45,37 @@ def spread_forearm_twist(motion: Motion, share: float = WRIST_TWIST_SHARE,
         out.rotations[:, elbow] = quat_mul(out.rotations[:, elbow], moved)
         out.rotations[:, wrist] = quat_mul(back, out.rotations[:, wrist])
     return out
+
+
+TORSO_CLEARANCE_CM = 8.0  # a wrist this close to the spine's axis is inside the torso
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    ab = b - a
+    u = np.clip(np.sum((p - a) * ab, -1) / np.maximum(np.sum(ab * ab, -1), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(p - (a + u[..., None] * ab), axis=-1)
+
+
+def limit_report(motion: Motion) -> dict[str, float]:
+    """What a skinned character would show of a motion on the default skeleton: the largest
+    wrist twist about the forearm (deg), the furthest an elbow bends backwards (deg, 0 when
+    never), and the closest a wrist comes to the spine's axis from hips to neck (cm)."""
+    sk = motion.skeleton
+    glob, pos = motion.forward_kinematics()
+    spine = pos[:, sk.index("Hips")], pos[:, sk.index("Neck")]
+    twist, backwards, clearance = 0.0, 0.0, np.inf
+    for side in ("Left", "Right"):
+        shoulder, elbow, wrist = (sk.index(side + n) for n in ("Shoulder", "Elbow", "Wrist"))
+        axis = sk.offsets[wrist] / np.linalg.norm(sk.offsets[wrist])
+        twist = max(twist, float(np.degrees(np.abs(signed_twist(
+            motion.rotations[:, wrist], axis))).max()))
+        upper = pos[:, elbow] - pos[:, shoulder]
+        fore = pos[:, wrist] - pos[:, elbow]
+        hinge = glob[:, shoulder] @ np.cross(sk.offsets[elbow], [0.0, 0.0, 1.0])
+        flex = np.degrees(np.arctan2(np.sum(np.cross(upper, fore) * hinge, -1)
+                                     / np.maximum(np.linalg.norm(hinge, axis=-1), 1e-9),
+                                     np.sum(upper * fore, -1)))
+        backwards = max(backwards, float(np.maximum(-flex, 0.0).max()))
+        clearance = min(clearance, float(_segment_distance(pos[:, wrist], *spine).min()))
+    return {"wrist_twist_max_deg": twist, "elbow_backwards_deg": backwards,
+            "wrist_torso_clearance_cm": clearance}

@@ -280,3 +280,63 @@ def test_unwritable_folder_is_an_error_naming_it(tmp_path):
     assert "cannot write" in str(err.value)
     with pytest.raises(SemgestError, match="not a folder"):
         build_synthetic_corpus(blocker, ["Hello there."], progress=False)
+
+
+# -- second generation: rests, posture shifts, spine and head, gesture space ---------------
+def _long_speech(seconds: float = 20.0):
+    words, t = [], 0.6
+    texts = ["Honestly,", "the", "important", "question", "is", "whether", "everybody"]
+    while t < seconds - 1.0:
+        text = texts[len(words) % len(texts)]
+        length = 0.12 if len(text) <= 3 else 0.42
+        words.append(Word(text, t, t + length))
+        t += length + (0.9 if len(words) % 9 == 0 else 0.03)  # a pause now and then
+    times = np.arange(0, seconds, 0.01)
+    beats = np.arange(0.9, seconds - 0.8, 0.45)
+    return Words(words), beats, Loudness(times, np.full(len(times), 0.8)), seconds
+
+
+def test_rest_poses_differ_by_kind():
+    from semgest.data.procedural import REST_KINDS, _rest_key
+
+    style = SpeakerStyle()
+    ats = {k: (tuple(_rest_key(style, "left", k).at), tuple(_rest_key(style, "right", k).at))
+           for k in REST_KINDS}
+    assert len({a for a, _ in ats.values()}) >= 3  # hanging, in front, clasped
+    left, right = ats["one_side"]  # the preferred (right) hand hangs, the other rests in front
+    assert right == ats["sides"][1] and left == ats["front"][0]
+    with pytest.raises(SemgestError, match="rest_kinds"):
+        SpeakerStyle(rest_kinds=("lying_down",))
+
+
+def test_posture_shifts_move_the_pelvis_from_foot_to_foot():
+    from semgest.data.procedural import plan_postures
+
+    postures = plan_postures(40.0, SpeakerStyle(posture_shift_s=5.0, weight_shift_cm=4.0))
+    assert 5 <= len(postures.starts) <= 12 and postures.starts[0] == 0.0
+    assert np.all(np.sign(postures.pelvis_cm[1:]) != np.sign(postures.pelvis_cm[:-1]))
+    words, beats, loud, seconds = _long_speech()
+    motion, _ = procedural_motion(words, beats, loud, SpeakerStyle(weight_shift_cm=4.0),
+                                  seconds, seed=2)
+    hips = motion.root_translation[:, 0]
+    assert np.ptp(hips) > 3.0  # cm sideways
+    ankles = motion.positions()[:, [motion.skeleton.index(n) for n in ("LeftAnkle",
+                                                                        "RightAnkle")]]
+    travel = np.ptp(ankles, axis=0)
+    assert travel[:, [0, 2]].max() < 0.5  # the feet stay planted on the floor ...
+    assert travel[:, 1].max() < 1.2  # ... the straight legs lift them a little at most
+
+
+def test_spine_and_head_move_with_the_speech_and_hands_use_the_gesture_space():
+    from semgest.eval.motion_stats import motion_statistics
+
+    words, beats, loud, seconds = _long_speech()
+    lively = motion_statistics(procedural_motion(words, beats, loud, SpeakerStyle(), seconds,
+                                                 seed=3)[0])
+    stiff = motion_statistics(procedural_motion(
+        words, beats, loud, SpeakerStyle(spine_deg=0.0, head_deg=0.0, gesture_space=0.5),
+        seconds, seed=3)[0])
+    assert lively["head_speed"] > 2.0 * stiff["head_speed"]
+    assert lively["spine_angular_speed"] > 2.0 * stiff["spine_angular_speed"]
+    assert lively["lateral_wrist_range"] > stiff["lateral_wrist_range"]
+    assert lively["still_frames"] < 0.05 and lively["wrist_twist_max"] <= 70.0

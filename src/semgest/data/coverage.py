@@ -33,8 +33,8 @@ from semgest.motion.skeletons import default_skeleton
 
 CLIP_SECONDS = 8.0
 SHOULDER = np.array([17.0, 18.0, 0.0])  # [side, up, forward] from the upper chest
-REACH_CM = (12.0, 50.0)
-TORSO_CM = 16.0  # no target closer than this to the spine's axis: not inside the body  # wrist distance from the shoulder: folded .. nearly straight
+REACH_CM = (12.0, 50.0)  # wrist distance from the shoulder: folded .. nearly straight
+TORSO_CM = 16.0  # no target closer than this to the spine's axis: not inside the body
 ELBOWS = ("down out", "out", "down", "out back", "out down back", "up out", "down in")
 PALMS = ("in", "down", "up", "forward", "back", "out", "in up", "down in")
 FINGERS = ("along", "forward", "up", "in", "out", "down")

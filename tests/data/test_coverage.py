@@ -1,0 +1,44 @@
+"""Pose-space coverage clips: the arms' whole reach, every hand shape, never inside the body."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from semgest.data.coverage import (
+    REACH_CM,
+    SHOULDER,
+    TORSO_CM,
+    build_coverage,
+    coverage_keys,
+    reachable_target,
+)
+from semgest.eval.motion_stats import body_frame_positions
+from semgest.motion.bvh import load_bvh
+
+
+def test_targets_fill_the_reach_but_stay_out_of_the_torso():
+    rng = np.random.default_rng(0)
+    targets = np.array([reachable_target(rng) for _ in range(2000)])
+    reach = np.linalg.norm(targets - SHOULDER, axis=1)
+    assert reach.min() >= REACH_CM[0] - 1e-9 and reach.max() <= REACH_CM[1] + 1e-9
+    in_torso_height = (targets[:, 1] > -35.0) & (targets[:, 1] < 25.0)
+    assert np.all(np.hypot(targets[in_torso_height, 0], targets[in_torso_height, 2]) >= TORSO_CM)
+    assert targets[:, 1].max() > 50.0 and targets[:, 1].min() < -25.0  # above the head, low
+    assert targets[:, 0].min() < -10.0  # across the midline
+
+
+def test_keys_use_many_hand_shapes_and_move_the_head_and_torso():
+    keys = coverage_keys(60.0, np.random.default_rng(1))
+    shapes = {k.right.shape for k in keys if k.right is not None}
+    assert len(shapes) >= 15
+    assert sum(k.head is not None for k in keys) > 30
+    assert sum(k.torso is not None for k in keys) > 30
+
+
+def test_build_writes_clips_that_move_everywhere(tmp_path):
+    assert build_coverage(tmp_path, minutes=0.3, progress=False) == 2
+    motion = load_bvh(tmp_path / "coverage_0000.bvh")
+    body = body_frame_positions(motion)
+    wrist = body[:, motion.skeleton.index("RightWrist")]
+    assert np.ptp(wrist[:, 1]) > 40.0 and np.ptp(wrist[:, 0]) > 30.0
+    assert build_coverage(tmp_path, minutes=0.3, progress=False) == 2  # kept, not redone

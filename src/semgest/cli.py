@@ -480,7 +480,8 @@ def _synth_options(args: argparse.Namespace):
 
     return SynthOptions(semantic=not args.no_semantic, beat_snap=not args.no_beat_snap,
                         blend=not args.hard_replace, seed=args.seed, retriever=args.retriever,
-                        density_bias=args.density, hand_shapes=not args.decoded_hands)
+                        density_bias=args.density, hand_shapes=not args.decoded_hands,
+                        library_arms=not args.decoded_arms)
 
 
 def _synth(args: argparse.Namespace) -> None:
@@ -521,6 +522,9 @@ def _add_synthesis_commands(sub) -> None:
     synth.add_argument("--decoded-hands", action="store_true",
                        help="the paper's path: gesture fingers as the tokenizer decodes them, "
                             "not the library clip's (which keeps rare hand shapes exact)")
+    synth.add_argument("--decoded-arms", action="store_true",
+                       help="the paper's path: gesture arms as the tokenizer decodes the "
+                            "stroke, not the library clip's (which keeps where the hands go)")
     synth.add_argument("--retriever", choices=["local", "embedding", "openai"],
                        default="local")
     synth.add_argument("--density", type=float, default=0.0,

@@ -63,6 +63,8 @@ class SynthOptions:
     # The gesturing hands' fingers from the library clip rather than from the decoded
     # stroke tokens (which can round three raised fingers to one); False: the paper's path.
     hand_shapes: bool = True
+    # The gesturing arms too (where the hands go); False: the decoded stroke's arms.
+    library_arms: bool = True
     seed: int = 0
     top_k: int = 5
     temperature: float = 1.0
@@ -385,7 +387,8 @@ def merge_and_decode(models: Models, tokens, planned: list[PlannedGesture],
         if options.hand_shapes:
             shapes = [_stroke_motion(models, s.gesture, custom or {}) for s in segments]
             motion = restore_hand_shapes(motion, segments, shapes, weight,
-                                         models.tokenizer.config.downsample)
+                                         models.tokenizer.config.downsample,
+                                         arms=options.library_arms)
         motion = spread_forearm_twist(smooth_motion(motion, options.smooth_seconds))
     return motion, raw_motion, planned
 

@@ -138,3 +138,30 @@ def test_hand_shapes_come_from_the_library_clip_on_the_gesturing_hand_only():
     assert 0.4 < angle < 0.8
     untouched = restore_hand_shapes(decoded, [seg], [None], weight, d)
     assert np.array_equal(untouched.rotations, identity)
+
+
+def test_library_arms_over_the_stroke_eased_in_and_out():
+    from semgest.align.merge import ARM_EASE_S
+
+    sk = default_skeleton()
+    d, steps = 4, 60
+    identity = np.tile([0.0, 0.0, 0.0, 1.0], (steps * d, len(sk), 1))
+    decoded = Motion(sk, 60.0, np.zeros((steps * d, 3)), identity)
+    (g,), _ = plan_merges([placement(4)], words(), np.zeros(0), steps / 15.0,
+                          hands_of=lambda gid, v: "right")
+    seg = place(g, latents(5, 1.0), 15.0, steps)
+    _, weight = merge_latents(latents(steps, 0.0), [seg], ramp=3)
+    bent = np.tile([np.sin(0.4), 0.0, 0.0, np.cos(0.4)], (5 * d, len(sk), 1))
+    out = restore_hand_shapes(decoded, [seg], [Motion(sk, 60.0, np.zeros((5 * d, 3)), bent)],
+                              weight, d, arms=True)
+    elbow, idle = sk.names.index("RightElbow"), sk.names.index("LeftElbow")
+    a, b = seg.start_step * d, (seg.start_step + seg.length) * d
+    np.testing.assert_allclose(out.rotations[a:b, elbow], bent[:, elbow], atol=1e-9)
+    assert np.allclose(out.rotations[:, idle], identity[:, idle])
+    angle = 2 * np.arccos(np.clip(out.rotations[:, elbow, 3], -1, 1))
+    ease = round(ARM_EASE_S * 60)
+    assert angle[a - ease - 1] < 1e-9 and angle[b + ease] < 1e-9  # untouched beyond the ease
+    assert np.abs(np.diff(angle)).max() < 0.8 * 2 * np.pi / (2 * ease)  # no jump: a half cosine
+    plain = restore_hand_shapes(decoded, [seg], [Motion(sk, 60.0, np.zeros((5 * d, 3)), bent)],
+                                weight, d)
+    assert np.allclose(plain.rotations[:, elbow], identity[:, elbow])  # arms only when asked

@@ -15,9 +15,11 @@ Body and hands are merged in their own latent spaces. A one-handed gesture (the 
 after decoding both, that side's joints are taken from the rhythmic decode with the same
 weights, at frame rate.
 
-Hand shapes (our addition to the paper, on by default): the decoded fingers of the
-gesturing hand(s) are replaced, with the same weights, by the library clip's own, because
-a small tokenizer's hand codes lose rare shapes (:func:`restore_hand_shapes`).
+Hand shapes and arms (our addition to the paper, on by default): the decoded fingers of
+the gesturing hand(s) are replaced, with the same weights, by the library clip's own,
+because a small tokenizer's hand codes lose rare shapes; so are the gesturing arms, eased
+in and out over the ramps, because its body codes can move a rare arm pose by tens of
+centimetres (:func:`restore_hand_shapes`).
 """
 
 from __future__ import annotations
@@ -93,6 +95,16 @@ def merge_latents(raw: dict[str, np.ndarray], segments: list[Segment], *, ramp: 
     return merged, weight
 
 
+def frame_weights(weight: np.ndarray, downsample: int, n_frames: int) -> np.ndarray:
+    """Per-token weights at frame rate, linear between token centres (a step per token
+    would make whatever follows the weights move in jerks); every frame of a token at
+    full weight (a stroke's own) stays at full weight."""
+    centres = (np.arange(len(weight)) + 0.5) * downsample - 0.5
+    out = np.interp(np.arange(n_frames), centres, weight)
+    out[np.repeat(weight, downsample)[:n_frames] >= 1.0] = 1.0
+    return out
+
+
 def side_joints(motion: Motion, side: str) -> np.ndarray:
     """Indices of the arm and finger joints of ``side`` ("Left" or "Right")."""
     return np.array([i for i, name in enumerate(motion.skeleton.names)
@@ -103,7 +115,7 @@ def side_joints(motion: Motion, side: str) -> np.ndarray:
 def keep_idle_arms(merged: Motion, raw: Motion, segments: list[Segment], weight: np.ndarray,
                    downsample: int) -> Motion:
     """For one-handed gestures, the idle arm's joints from the rhythmic motion."""
-    frame_w = np.repeat(weight, downsample)[: len(merged.rotations)]
+    frame_w = frame_weights(weight, downsample, len(merged.rotations))
     rotations = merged.rotations.copy()
     for seg in segments:
         if seg.gesture.hands not in ("left", "right"):
@@ -117,33 +129,55 @@ def keep_idle_arms(merged: Motion, raw: Motion, segments: list[Segment], weight:
 
 
 def restore_hand_shapes(merged: Motion, segments: list[Segment], shapes: list[Motion | None],
-                        weight: np.ndarray, downsample: int) -> Motion:
+                        weight: np.ndarray, downsample: int, arms: bool = False) -> Motion:
     """The gesturing hands' finger rotations from each stroke's library clip (``shapes``,
     one per segment, frame for frame with its stroke; None to skip), with the merge's
     weights at frame rate and the clip's edge frames held in the ramps. The tokenizer's
     hand codes round a rare hand shape to a common one (three raised fingers decode as
-    one), which would change what a counting or emblem gesture says."""
-    frame_w = np.repeat(weight, downsample)[: len(merged.rotations)]
+    one), which would change what a counting or emblem gesture says.
+
+    ``arms``: the gesturing arms too (collar, shoulder, elbow, wrist), so that where the
+    hands go is the library's (two palms pressed beside the head stay two). Their weight is
+    1 over the stroke and eases to 0 along a half cosine over ``ARM_EASE_S`` on each side
+    (longer than the latent ramps: a hand raised above the head needs time to get there)."""
+    n = len(merged.rotations)
+    frame_w = frame_weights(weight, downsample, n)
     rotations = merged.rotations.copy()
+    ease = max(1, round(ARM_EASE_S * merged.fps))
     for seg, shape in zip(segments, shapes, strict=True):
         if shape is None:
             continue
-        fingers = _gesturing_fingers(merged, seg.gesture.hands)
-        lo, hi = _frame_span(seg, weight, downsample, len(rotations))
-        first = seg.start_step * downsample
-        index = np.clip(np.arange(lo, hi) - first, 0, shape.num_frames - 1)
-        w = frame_w[lo:hi, None, None]
-        target = shape.rotations[index][:, fingers]
-        rotations[lo:hi, fingers] = _nlerp(rotations[lo:hi, fingers], target, w)
+        first, last = seg.start_step * downsample, (seg.start_step + seg.length) * downsample
+        lo, hi = _frame_span(seg, weight, downsample, n)
+        parts = [(_gesturing_joints(merged, seg.gesture.hands, fingers=True), lo, hi,
+                  frame_w[lo:hi])]
+        if arms:
+            a, b = max(0, first - ease), min(n, last + ease)
+            outside = np.maximum(first - np.arange(a, b), np.arange(a, b) - (last - 1))
+            eased = 0.5 * (1 + np.cos(np.pi * np.clip(outside, 0, ease) / ease))
+            parts.append((_gesturing_joints(merged, seg.gesture.hands, fingers=False), a, b,
+                          eased))
+        for joints, a, b, w in parts:
+            index = np.clip(np.arange(a, b) - first, 0, shape.num_frames - 1)
+            target = shape.rotations[index][:, joints]
+            rotations[a:b, joints] = _nlerp(rotations[a:b, joints], target, w[:, None, None])
     return Motion(merged.skeleton, merged.fps, merged.root_translation, rotations,
                   merged.local_translations)
 
 
-def _gesturing_fingers(motion: Motion, hands: str) -> np.ndarray:
+ARM_EASE_S = 0.6
+ARM_JOINTS = ("Collar", "Shoulder", "Elbow", "Wrist")
+
+
+def _gesturing_joints(motion: Motion, hands: str, fingers: bool) -> np.ndarray:
+    """The finger joints (or the arm joints) of the side(s) that make the gesture."""
     sides = {"left": ("Left",), "right": ("Right",)}.get(hands, ("Left", "Right"))
     names = motion.skeleton.names
-    return np.array([j for j in motion.skeleton.finger_joints
-                     if names[j].startswith(sides)], dtype=np.int64)
+    if fingers:
+        return np.array([j for j in motion.skeleton.finger_joints
+                         if names[j].startswith(sides)], dtype=np.int64)
+    return np.array([motion.skeleton.index(s + a) for s in sides for a in ARM_JOINTS],
+                    dtype=np.int64)
 
 
 def _frame_span(seg: Segment, weight: np.ndarray, downsample: int, n_frames: int):

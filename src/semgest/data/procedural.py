@@ -3,13 +3,25 @@
 This is what the ``synthetic`` dataset pairs with TTS speech (no real speech-gesture
 corpus can ship with semgest). From the word timings, the audio beats and the loudness
 envelope of one utterance it plans *gesture units* (McNeill, Kendon): each unit starts
-from the rest pose with a preparation, has one or more *strokes* that land on audio beats
-or stressed (long content) words, a short post-stroke hold, and a retraction to rest.
-Stroke size follows loudness; a unit uses one hand or both; the head nods on stresses.
+from a rest pose with a preparation, has one or more *strokes* that land on audio beats
+or stressed (long content) words, a short post-stroke hold, and a retraction to rest (or,
+between close units, to a low hold). Stroke size follows loudness; a unit uses one hand
+or both, somewhere across the whole gesture space (midline to periphery, belly to above
+the chest), with its own stroke direction (down-and-forward beats, outward sweeps,
+forward pushes) and hand shapes that vary from stroke to stroke.
 
 The plan becomes keyframes of :mod:`semgest.library.authoring`, whose IK solver, hand
-shapes, breathing and sway turn it into a Motion on the default skeleton; on top come
-slow weight shifts of the pelvis with the feet kept planted.
+shapes, breathing and sway turn it into a Motion on the default skeleton. On top come:
+the spine's sway, twist and lean into each stroke and the head's drift and turns, both
+livelier while gesturing (:func:`liven_spine`); and *posture shifts* every several
+seconds (:func:`plan_postures`), each with its own rest pose (hands hanging, in front,
+clasped, one of each) and the weight moved from foot to foot, the pelvis turning a little,
+the feet planted apart (:func:`shift_weight`). Every speaker (:class:`SpeakerStyle`) has
+its own energy, handedness, gesture-space size, tempo, rests and stance.
+
+The ranges of :func:`random_style` were calibrated against *summary statistics* of a real
+speaker (BEAT2 scott ``0_1_1``: wrist speed, pose variety, gesture space, head, spine and
+wrist twist; ``benchmarks/procedural_calibration.py``); no frame of real motion is used.
 
 Keyframe positions are wrist targets [side, up, forward] in cm from the upper chest,
 side-relative (``side`` grows towards that hand's own side), as in the authoring format.

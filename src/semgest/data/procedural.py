@@ -53,10 +53,10 @@ from semgest.motion.skeletons import default_skeleton
 from semgest.retrieval.corpus import STOPWORDS
 
 FPS = 60.0
-PROCEDURAL_VERSION = 2  # recorded in each synthetic clip: a change re-animates a corpus
+PROCEDURAL_VERSION = 3  # recorded in each synthetic clip: a change re-animates a corpus
 HANDS = ("left", "right")
 
-MAX_STROKE_CM = 34.0  # real strokes peak near 250 cm/s
+MAX_STROKE_CM = 36.0  # real strokes peak near 250 cm/s
 STROKE_S = 0.2  # the stroke: from the raised preparation pose down onto the beat
 PREPARATION_S = 0.45  # from rest (or a low hold) up to the first raised pose of a unit
 RETRACTION_S = 0.6
@@ -124,10 +124,10 @@ def random_style(rng: np.random.Generator, name: str) -> SpeakerStyle:
 
     kinds = [k for k in REST_KINDS if rng.random() < 0.6] or [REST_KINDS[0]]
     return SpeakerStyle(
-        name=name, amplitude=u(0.95, 1.45),
+        name=name, amplitude=u(1.05, 1.55),
         preferred_hand="right" if rng.random() < 0.75 else "left",
-        one_hand_share=u(0.3, 0.65), stroke_gap_s=u(0.3, 0.48), unit_break_s=u(1.4, 2.4),
-        beat_share=u(0.65, 0.95), gesture_height_cm=u(-2, 6), gesture_forward_cm=u(-3, 5),
+        one_hand_share=u(0.3, 0.65), stroke_gap_s=u(0.28, 0.44), unit_break_s=u(1.4, 2.4),
+        beat_share=u(0.75, 1.0), gesture_height_cm=u(-4, 4), gesture_forward_cm=u(-3, 5),
         gesture_space=u(0.8, 1.3),
         rest_offset_cm=(u(-1.5, 2.0), u(-1.5, 2.0), u(-1.0, 3.0)), rest_kinds=tuple(kinds),
         nod_deg=u(4.0, 10.0), openness=u(0.2, 0.95), lean_deg=u(1.5, 5.0),
@@ -300,7 +300,7 @@ def _unit_for(strokes: list[Stroke], style: SpeakerStyle, rng: np.random.Generat
     # to above the chest (McNeill's centre-centre to periphery).
     space = style.gesture_space
     side = (rng.uniform(10.0, 30.0) if len(hands) == 2 else rng.uniform(2.0, 30.0)) * space
-    home = np.array([side, rng.uniform(-16.0, 8.0) * space + style.gesture_height_cm,
+    home = np.array([side, rng.uniform(-25.0, 0.0) * space + style.gesture_height_cm,
                      rng.uniform(24.0, 38.0) + style.gesture_forward_cm])
     level = np.clip(style.openness + rng.normal(0.0, 0.2), 0.0, 0.999)
     shape = _STROKE_SHAPES[int(level * len(_STROKE_SHAPES))]
@@ -436,7 +436,7 @@ def _add_hand_unit(line: _Timeline, unit: Unit, hand: str, style: SpeakerStyle, 
     for i, s in enumerate(unit.strokes):
         size = min(amp * (11.0 + 18.0 * min(s.strength, 1.3)), MAX_STROKE_CM)
         # Successive strokes of a unit wander about its home, so that no two are alike.
-        centre = unit.home + rng.normal(0.0, 4.0, 3) * amp * np.array([1.5, 1.0, 0.7])
+        centre = unit.home + rng.normal(0.0, 6.0, 3) * amp * np.array([1.5, 0.5, 0.7])
         raised = _apart(centre - 0.6 * size * unit.beat, unit)
         down = _apart(centre + 0.4 * size * unit.beat, unit)
         shape = unit.shape if rng.random() < 0.6 else _STROKE_SHAPES[int(rng.integers(5))]

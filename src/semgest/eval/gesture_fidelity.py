@@ -4,7 +4,8 @@ For each gesture, the stroke is merged into rhythmic tokens at a merge time and 
 (:func:`semgest.pipeline.merge_and_decode`, the synthesis path); the decoded wrists at the
 merge time are compared with the library clip's at the same point of its stroke (3/4 of
 the way through), both relative to the hips. For a one-handed gesture the idle arm's
-wrist is compared with the rhythmic motion decoded alone: it should keep its rhythm.
+wrist is compared with the rhythmic motion decoded alone, in the frame of the upper chest
+it hangs from (the torso itself may lean as the stroke does): it should keep its rhythm.
 """
 
 from __future__ import annotations
@@ -33,6 +34,14 @@ def _hips_relative(motion, frame: int) -> dict[str, np.ndarray]:
     return {side: pos[sk.index(side + "Wrist")] - hips for side in ("Left", "Right")}
 
 
+def _chest_frame(motion, frame: int) -> dict[str, np.ndarray]:
+    sk = motion.skeleton
+    glob, pos = motion.forward_kinematics()
+    chest = sk.index("Chest2")
+    return {side: glob[frame, chest].T @ (pos[frame, sk.index(side + "Wrist")] - pos[frame, chest])
+            for side in ("Left", "Right")}
+
+
 def gesture_fidelity(models, tokens, gesture_ids: list[str], options=None) -> list[Fidelity]:
     """Merge ``gesture_ids`` (variant 0) into ``tokens`` a few at a time and measure each."""
     from semgest.pipeline import SynthOptions, merge_and_decode
@@ -59,7 +68,8 @@ def gesture_fidelity(models, tokens, gesture_ids: list[str], options=None) -> li
             idle = None
             if g.hands != "both":
                 other = "Left" if g.hands == "right" else "Right"
-                idle = float(np.linalg.norm(ours[other] - _hips_relative(raw, frame)[other]))
+                idle = float(np.linalg.norm(_chest_frame(motion, frame)[other]
+                                            - _chest_frame(raw, frame)[other]))
             out.append(Fidelity(g.gesture_id, g.hands,
                                 {s: float(np.linalg.norm(ours[s] - theirs[s])) for s in sides},
                                 idle))

@@ -90,3 +90,16 @@ def test_stats_load_names_a_broken_file(tmp_path):
     bad.write_bytes(b"not a tensor file")
     with pytest.raises(SemgestError, match=r"stats\.safetensors"):
         FeatureStats.load(bad)
+
+
+def test_person_floor_keeps_unseen_motion_a_few_standard_deviations_away():
+    from semgest.motion.features import FeatureStats, feature_dims
+
+    data = np.zeros((100, feature_dims(2)))
+    data[:, 2] = 95.0  # a root that never rises or sinks, joints that never turn
+    plain, floored = FeatureStats.fit([data]), FeatureStats.fit([data], person_floor=True)
+    dipped = data[:1].copy()
+    dipped[0, 2], dipped[0, 10] = 93.0, 0.1  # 2 cm lower, a few degrees of one joint
+    assert np.abs(plain.normalize(dipped)).max() > 1e3
+    z = floored.normalize(dipped)
+    assert z[0, 2] == pytest.approx(-1.0) and z[0, 10] == pytest.approx(2.0)

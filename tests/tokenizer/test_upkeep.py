@@ -43,10 +43,10 @@ def test_the_default_rule_is_the_library_one_and_old_configs_keep_it():
 
 
 @pytest.mark.skipif(not DEMO_TOKENIZER.is_dir(), reason="packaged demo tokenizer not here")
-def test_the_packaged_demo_tokenizer_still_uses_the_library_rule():
+def test_the_packaged_demo_tokenizer_was_trained_with_the_windows_rule():
     tok = GestureTokenizer.from_pretrained(DEMO_TOKENIZER)
-    assert tok.config.dead_code_rule == "tokens"
-    assert tok.model.body.upkeep is None and tok.model.hands.upkeep is None
+    assert tok.config.dead_code_rule == "windows"
+    assert tok.model.body.upkeep is not None and tok.model.hands.upkeep is not None
 
 
 def test_windows_rule_turns_the_library_replacement_off():

@@ -125,24 +125,28 @@ class FeatureStats:
     mean: np.ndarray
     std: np.ndarray
 
-    # A dimension the training data barely moves (a joint locked or a root that never
-    # rises) must not turn a small real movement into thousands of standard deviations:
-    # the std is at least about what a person's motion varies by. Root: velocity on the
-    # floor (units per frame), height (units), heading velocity (radians per frame).
-    MIN_ROOT_STD = (0.05, 0.05, 2.0, 0.005)
-    MIN_JOINT_STD = 0.05  # of a 6D rotation component: a few degrees
+    # Dimensions that never vary (e.g. a joint locked in the data) must not explode.
+    MIN_STD = 1e-4
+    # With ``person_floor``: a dimension the training data barely moves (a joint locked, a
+    # root that never rises) must not turn a small real movement into thousands of
+    # standard deviations, so its std is at least about what a person's motion varies by.
+    # Root: velocity on the floor (units per frame), height (units), heading velocity
+    # (radians per frame); joints: a 6D rotation component (a few degrees).
+    PERSON_ROOT_STD = (0.05, 0.05, 2.0, 0.005)
+    PERSON_JOINT_STD = 0.05
 
     @classmethod
-    def fit(cls, arrays: list[np.ndarray]) -> FeatureStats:
+    def fit(cls, arrays: list[np.ndarray], person_floor: bool = False) -> FeatureStats:
         if not arrays:
             raise SemgestError("cannot compute feature statistics from no data")
         data = np.concatenate([np.asarray(a, dtype=np.float64) for a in arrays], axis=0)
-        return cls(data.mean(axis=0), np.maximum(data.std(axis=0), cls.min_std(data.shape[1])))
+        floor = cls.person_std(data.shape[1]) if person_floor else cls.MIN_STD
+        return cls(data.mean(axis=0), np.maximum(data.std(axis=0), floor))
 
     @classmethod
-    def min_std(cls, dims: int) -> np.ndarray:
-        floor = np.full(dims, cls.MIN_JOINT_STD)
-        floor[:ROOT_DIMS] = cls.MIN_ROOT_STD[:dims]
+    def person_std(cls, dims: int) -> np.ndarray:
+        floor = np.full(dims, cls.PERSON_JOINT_STD)
+        floor[:ROOT_DIMS] = cls.PERSON_ROOT_STD[:dims]
         return floor
 
     def normalize(self, features: np.ndarray) -> np.ndarray:

@@ -290,7 +290,9 @@ def train_tokenizer(
     cache = out_dir / CACHE_FILE if rank == 0 else None
     clips, skeleton = load_clip_features(data, cfg.fps, tcfg.max_clips, cache)
     split = split_clips(list(clips), tcfg.dev_clips, tcfg.seed)
-    stats = FeatureStats.fit([clips[n] for n in split["train"]])
+    # The tokenizer must encode real motion its training data never moved (the eval
+    # encoders zero such frozen dimensions instead).
+    stats = FeatureStats.fit([clips[n] for n in split["train"]], person_floor=True)
     tok = GestureTokenizer(cfg, skeleton, stats)
     opt = torch.optim.AdamW(tok.model.parameters(), lr=tcfg.learning_rate,
                             weight_decay=tcfg.weight_decay)

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from semgest.data.procedural import (
+    GesturePlan,
     SpeakerStyle,
     liven_spine,
     plan_postures,
@@ -83,8 +84,6 @@ def coverage_keys(seconds: float, rng: np.random.Generator) -> list[Key]:
 
 def coverage_clip(seed: int, seconds: float = CLIP_SECONDS) -> Motion:
     """One clip on the default skeleton at 60 fps."""
-    from semgest.data.procedural import GesturePlan
-
     rng = np.random.default_rng([seed, 17])
     clip = AuthoredClip.model_construct(duration=seconds, keys=coverage_keys(seconds, rng),
                                         phases=Phases(stroke=(0.0, 0.1), hold=0.1))

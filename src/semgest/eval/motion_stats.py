@@ -33,7 +33,9 @@ import numpy as np
 from semgest.errors import SemgestError
 from semgest.eval.metrics import beat_align
 from semgest.motion.motion import Motion
+from semgest.motion.retarget import load_motion, to_default
 from semgest.motion.rotations import quat_angle_deg
+from semgest.motion.skeletons import default_skeleton
 
 MEASURE_FPS = 30.0
 STILL_CM_S = 5.0
@@ -61,9 +63,6 @@ MEASURES: dict[str, tuple[str, str]] = {
 
 
 def _default_motion(motion: Motion) -> Motion:
-    from semgest.motion.retarget import to_default
-    from semgest.motion.skeletons import default_skeleton
-
     if motion.skeleton.names != default_skeleton().names:
         motion = to_default(motion)
     return motion.resample(MEASURE_FPS) if abs(motion.fps - MEASURE_FPS) > 1e-6 else motion
@@ -212,8 +211,7 @@ def statistics_table(rows: dict[str, dict[str, float | None]], names: tuple[str,
 def evaluate_motion_files(motion_path: str | Path, reference_path: str | Path | None = None,
                           audio: str | Path | None = None) -> dict[str, Any]:
     """``semgest eval motion``: statistics of a file, beside a reference's when given."""
-    from semgest.audio.beats import audio_beats
-    from semgest.motion.retarget import load_motion
+    from semgest.audio.beats import audio_beats  # librosa: only when there is audio
 
     paths = [Path(p) for p in (motion_path, reference_path, audio) if p is not None]
     for path in paths:

@@ -28,18 +28,18 @@ class Fidelity:
     idle_error_cm: float | None  # one-handed: the idle wrist's distance from the rhythm's
 
 
-def _hips_relative(motion, frame: int) -> dict[str, np.ndarray]:
-    sk, pos = motion.skeleton, motion.positions()[frame]
-    hips = pos[sk.index("Hips")]
-    return {side: pos[sk.index(side + "Wrist")] - hips for side in ("Left", "Right")}
+SIDES = ("Left", "Right")
 
 
-def _chest_frame(motion, frame: int) -> dict[str, np.ndarray]:
+def _wrists(motion) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Per side, the wrist ``[T, 3]`` relative to the hips, and in the upper chest's frame."""
     sk = motion.skeleton
     glob, pos = motion.forward_kinematics()
-    chest = sk.index("Chest2")
-    return {side: glob[frame, chest].T @ (pos[frame, sk.index(side + "Wrist")] - pos[frame, chest])
-            for side in ("Left", "Right")}
+    hips, chest = sk.index("Hips"), sk.index("Chest2")
+    wrist = {s: pos[:, sk.index(s + "Wrist")] for s in SIDES}
+    to_chest = np.swapaxes(glob[:, chest], -1, -2)
+    return ({s: w - pos[:, hips] for s, w in wrist.items()},
+            {s: np.einsum("tab,tb->ta", to_chest, w - pos[:, chest]) for s, w in wrist.items()})
 
 
 def gesture_fidelity(models, tokens, gesture_ids: list[str], options=None) -> list[Fidelity]:
@@ -58,21 +58,20 @@ def gesture_fidelity(models, tokens, gesture_ids: list[str], options=None) -> li
         motion, raw, kept = merge_and_decode(models, tokens, planned, [], duration, options)
         if raw is None:
             raw = tok.decode(tokens)
+        (ours, ours_chest), (_, raw_chest) = _wrists(motion), _wrists(raw)
         for g in kept:
             frame = min(round(g.merge_time * tok.config.fps), motion.num_frames - 1)
             stroke = models.token_library.stroke_motion(g.gesture_id, g.variant)
-            ours = _hips_relative(motion, frame)
-            theirs = _hips_relative(stroke, min(round(0.75 * stroke.num_frames),
-                                                stroke.num_frames - 1))
-            sides = ("Left", "Right") if g.hands == "both" else (g.hands.title(),)
+            theirs, _ = _wrists(stroke)
+            at = min(round(0.75 * stroke.num_frames), stroke.num_frames - 1)
+            sides = SIDES if g.hands == "both" else (g.hands.title(),)
             idle = None
             if g.hands != "both":
                 other = "Left" if g.hands == "right" else "Right"
-                idle = float(np.linalg.norm(_chest_frame(motion, frame)[other]
-                                            - _chest_frame(raw, frame)[other]))
+                idle = float(np.linalg.norm(ours_chest[other][frame] - raw_chest[other][frame]))
             out.append(Fidelity(g.gesture_id, g.hands,
-                                {s: float(np.linalg.norm(ours[s] - theirs[s])) for s in sides},
-                                idle))
+                                {s: float(np.linalg.norm(ours[s][frame] - theirs[s][at]))
+                                 for s in sides}, idle))
     return out
 
 

@@ -26,6 +26,7 @@ from semgest.data.synthetic import (
 )
 from semgest.errors import SemgestError
 from semgest.motion.bvh import save_bvh
+from semgest.motion.limits import segment_distance
 from semgest.motion.skeletons import DEFAULT_JOINTS
 
 DURATION = 6.0
@@ -55,12 +56,6 @@ def _wrist_speeds(motion) -> dict[str, np.ndarray]:
     return {hand: np.linalg.norm(np.diff(pos[:, motion.skeleton.index(f"{hand.title()}Wrist")],
                                          axis=0), axis=1) * motion.fps
             for hand in ("left", "right")}
-
-
-def _segment_distance(p, a, b):
-    ab = b - a
-    u = np.clip(np.sum((p - a) * ab, -1) / np.sum(ab * ab, -1), 0.0, 1.0)
-    return np.linalg.norm(p - (a + u[..., None] * ab), axis=-1)
 
 
 # -- procedural motion ----------------------------------------------------------------------
@@ -116,7 +111,7 @@ def test_smooth_and_clear_of_the_torso():
     spine = pos[:, ix("Hips")], pos[:, ix("Neck")]
     for side in ("Left", "Right"):
         for joint in ("Elbow", "Wrist", "Finger21", "Finger11"):
-            assert _segment_distance(pos[:, ix(side + joint)], *spine).min() > 10.0
+            assert segment_distance(pos[:, ix(side + joint)], *spine).min() > 10.0
     left = pos[:, [ix(f"LeftFinger{f}2") for f in range(5)]]
     right = pos[:, [ix(f"RightFinger{f}2") for f in range(5)]]
     assert np.linalg.norm(left[:, :, None] - right[:, None], axis=-1).min() > 3.0

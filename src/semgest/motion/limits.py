@@ -50,7 +50,8 @@ def spread_forearm_twist(motion: Motion, share: float = WRIST_TWIST_SHARE,
 TORSO_CLEARANCE_CM = 8.0  # a wrist this close to the spine's axis is inside the torso
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of points ``p`` from the segments ``a``-``b`` (broadcast over leading axes)."""
     ab = b - a
     u = np.clip(np.sum((p - a) * ab, -1) / np.maximum(np.sum(ab * ab, -1), 1e-12), 0.0, 1.0)
     return np.linalg.norm(p - (a + u[..., None] * ab), axis=-1)
@@ -76,6 +77,6 @@ def limit_report(motion: Motion) -> dict[str, float]:
                                      / np.maximum(np.linalg.norm(hinge, axis=-1), 1e-9),
                                      np.sum(upper * fore, -1)))
         backwards = max(backwards, float(np.maximum(-flex, 0.0).max()))
-        clearance = min(clearance, float(_segment_distance(pos[:, wrist], *spine).min()))
+        clearance = min(clearance, float(segment_distance(pos[:, wrist], *spine).min()))
     return {"wrist_twist_max_deg": twist, "elbow_backwards_deg": backwards,
             "wrist_torso_clearance_cm": clearance}

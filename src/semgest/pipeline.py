@@ -384,11 +384,12 @@ def merge_and_decode(models: Models, tokens, planned: list[PlannedGesture],
         merged, weight = merge_latents(raw, segments, ramp=ramp, blend=options.blend)
     with clock.stage("decode"):
         motion, raw_motion = _decode(models, tokens, merged, raw, segments, weight, duration)
-        if options.hand_shapes:
+        if options.hand_shapes or options.library_arms:
             shapes = [_stroke_motion(models, s.gesture, custom or {}) for s in segments]
             motion = restore_hand_shapes(motion, segments, shapes, weight,
                                          models.tokenizer.config.downsample,
-                                         arms=options.library_arms)
+                                         arms=options.library_arms,
+                                         fingers=options.hand_shapes)
         motion = spread_forearm_twist(smooth_motion(motion, options.smooth_seconds))
     return motion, raw_motion, planned
 

@@ -165,3 +165,9 @@ def test_library_arms_over_the_stroke_eased_in_and_out():
     plain = restore_hand_shapes(decoded, [seg], [Motion(sk, 60.0, np.zeros((5 * d, 3)), bent)],
                                 weight, d)
     assert np.allclose(plain.rotations[:, elbow], identity[:, elbow])  # arms only when asked
+    arms_only = restore_hand_shapes(decoded, [seg], [Motion(sk, 60.0, np.zeros((5 * d, 3)),
+                                                            bent)], weight, d, arms=True,
+                                    fingers=False)  # --decoded-hands keeps the library arms
+    np.testing.assert_allclose(arms_only.rotations[a:b, elbow], bent[:, elbow], atol=1e-9)
+    finger = sk.names.index("RightFinger11")
+    assert np.allclose(arms_only.rotations[:, finger], identity[:, finger])

@@ -129,7 +129,8 @@ def keep_idle_arms(merged: Motion, raw: Motion, segments: list[Segment], weight:
 
 
 def restore_hand_shapes(merged: Motion, segments: list[Segment], shapes: list[Motion | None],
-                        weight: np.ndarray, downsample: int, arms: bool = False) -> Motion:
+                        weight: np.ndarray, downsample: int, arms: bool = False,
+                        fingers: bool = True) -> Motion:
     """The gesturing hands' finger rotations from each stroke's library clip (``shapes``,
     one per segment, frame for frame with its stroke; None to skip), with the merge's
     weights at frame rate and the clip's edge frames held in the ramps. The tokenizer's
@@ -139,7 +140,8 @@ def restore_hand_shapes(merged: Motion, segments: list[Segment], shapes: list[Mo
     ``arms``: the gesturing arms too (collar, shoulder, elbow, wrist), so that where the
     hands go is the library's (two palms pressed beside the head stay two). Their weight is
     1 over the stroke and eases to 0 along a half cosine over ``ARM_EASE_S`` on each side
-    (longer than the latent ramps: a hand raised above the head needs time to get there)."""
+    (longer than the latent ramps: a hand raised above the head needs time to get there).
+    ``fingers=False`` leaves the decoded fingers (the arms alone, with ``arms``)."""
     n = len(merged.rotations)
     frame_w = frame_weights(weight, downsample, n)
     rotations = merged.rotations.copy()
@@ -149,8 +151,10 @@ def restore_hand_shapes(merged: Motion, segments: list[Segment], shapes: list[Mo
             continue
         first, last = seg.start_step * downsample, (seg.start_step + seg.length) * downsample
         lo, hi = _frame_span(seg, weight, downsample, n)
-        parts = [(_gesturing_joints(merged, seg.gesture.hands, fingers=True), lo, hi,
-                  frame_w[lo:hi])]
+        parts = []
+        if fingers:
+            parts.append((_gesturing_joints(merged, seg.gesture.hands, fingers=True), lo, hi,
+                          frame_w[lo:hi]))
         if arms:
             a, b = max(0, first - ease), min(n, last + ease)
             outside = np.maximum(first - np.arange(a, b), np.arange(a, b) - (last - 1))

@@ -296,6 +296,50 @@ def test_save_writes_lf_and_round_trips_the_sample(tmp_path):
     assert sorted(again.skeleton.end_sites) == [1, 2]
 
 
+def standing_default_motion() -> Motion:
+    from semgest.motion.skeletons import default_skeleton
+
+    skel = default_skeleton()
+    rotations = np.zeros((3, len(skel), 4))
+    rotations[..., 3] = 1.0
+    root = skel.offsets[0] + np.array([[0.0, 0.0, 0.0], [5.0, -2.0, 1.0], [10.0, -4.0, 2.0]])
+    return Motion(skel, 30.0, root, rotations)
+
+
+def test_root_offset_is_zero_so_readers_that_add_it_agree(tmp_path):
+    motion = standing_default_motion()
+    save_bvh(motion, tmp_path / "out.bvh")
+    text = (tmp_path / "out.bvh").read_text()
+    root_offset = text.splitlines()[3].split()
+    assert root_offset == ["OFFSET", "0.000000", "0.000000", "0.000000"]
+    back = load_bvh(tmp_path / "out.bvh")
+    # A reader that adds the root OFFSET to its position channels (three.js) sees the same
+    # root as one that replaces it (Blender, bvhio, ours): the offset is zero.
+    added = back.root_translation + back.skeleton.offsets[0]
+    np.testing.assert_allclose(added, motion.root_translation, atol=1e-6)
+    np.testing.assert_allclose(back.positions(), motion.positions(), atol=1e-5)
+    lowest = back.positions()[0, :, 1].min()
+    assert 0.0 < lowest < 15.0  # the ankles of the standing frame, near the floor
+
+
+def test_units_in_metres_round_trip(tmp_path):
+    motion = standing_default_motion()
+    save_bvh(motion, tmp_path / "m.bvh", units="m")
+    text = (tmp_path / "m.bvh").read_text()
+    assert "OFFSET 0.000000 0.420000 0.000000" not in text  # not cm
+    assert "OFFSET 0.000000 -0.420000 0.000000" in text  # the shin, in metres
+    in_metres = load_bvh(tmp_path / "m.bvh")
+    assert in_metres.positions()[0, :, 1].max() < 2.0
+    back = load_bvh(tmp_path / "m.bvh", units="m")
+    np.testing.assert_allclose(back.positions(), motion.positions(), atol=1e-3)
+
+
+def test_unknown_units_are_a_clear_error(tmp_path):
+    with pytest.raises(MotionFormatError, match="units must be one of cm, m"):
+        save_bvh(standing_default_motion(), tmp_path / "x.bvh", units="inch")
+    assert not (tmp_path / "x.bvh").exists()
+
+
 # -- bad input ------------------------------------------------------------------------------
 def test_truncated_mid_frame(tmp_path):
     text = sample_text()

@@ -94,7 +94,10 @@ def test_format_parse_round_trip(motion):
         expected_parent = names[skel.parents[j]] if skel.parents[j] >= 0 else None
         assert parent_names[order[j]] == expected_parent, name
         assert back.skeleton.channels[order[j]] == skel.channels[j], name
-    np.testing.assert_allclose(back.skeleton.offsets[order], skel.offsets, atol=1e-6)
+    expected_offsets = skel.offsets.copy()
+    if skel.has_position(0):  # the root's position channels are absolute: OFFSET 0 0 0
+        expected_offsets[0] = 0.0
+    np.testing.assert_allclose(back.skeleton.offsets[order], expected_offsets, atol=1e-6)
     ends = {names[j]: v for j, v in skel.end_sites.items()}
     back_ends = {back.skeleton.names[j]: v for j, v in back.skeleton.end_sites.items()}
     assert ends.keys() == back_ends.keys()

@@ -4,6 +4,11 @@ Accepts any channel order per joint, 3 or 6 channels (any subset of the six), En
 CRLF or LF line ends and scientific notation. Position channels replace the joint's
 rest offset (what exporters such as MotionBuilder write). Every problem is reported as a
 :class:`~semgest.errors.MotionFormatError` naming the file and line.
+
+Files are written Y up, the character facing +Z, in centimetres unless ``units="m"``.
+A root with position channels is written with ``OFFSET 0 0 0``: its channels hold the
+absolute position, so readers that add the two (three.js) and readers that do not
+(Blender, bvhio) put the feet on the same floor.
 """
 
 from __future__ import annotations
@@ -20,11 +25,16 @@ from semgest.motion.rotations import euler_to_quat, quat_to_euler
 from semgest.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Skeleton
 
 _KNOWN_CHANNELS = set(POSITION_CHANNELS) | set(ROTATION_CHANNELS)
+UNIT_SCALE = {"cm": 1.0, "m": 0.01}  # file units per centimetre
 
 
-def load_bvh(path: str | Path) -> Motion:
-    """Read a BVH file into a :class:`Motion` (rotations as quaternions)."""
+def load_bvh(path: str | Path, units: str = "cm") -> Motion:
+    """Read a BVH file into a :class:`Motion` (rotations as quaternions, centimetres).
+
+    ``units`` names the file's length unit (``cm`` or ``m``); metres are scaled to cm.
+    """
     path = Path(path)
+    scale = _unit_scale(units)
     try:
         data = path.read_bytes()
     except FileNotFoundError:
@@ -41,7 +51,18 @@ def load_bvh(path: str | Path) -> Motion:
         raise MotionFormatError(
             f"not a text file (byte {exc.start} is not UTF-8)", path, f"line {line}"
         ) from None
-    return parse_bvh(text, path)
+    motion = parse_bvh(text, path)
+    return motion if scale == 1.0 else scaled(motion, 1.0 / scale)
+
+
+def scaled(motion: Motion, factor: float) -> Motion:
+    """``motion`` with every length (offsets, End Sites, translations) times ``factor``."""
+    skel = motion.skeleton
+    skeleton = Skeleton(list(skel.names), skel.parents.copy(), skel.offsets * factor,
+                        list(skel.channels), {k: v * factor for k, v in skel.end_sites.items()})
+    local = None if motion.local_translations is None else motion.local_translations * factor
+    return Motion(skeleton, motion.fps, motion.root_translation * factor,
+                  motion.rotations.copy(), local)
 
 
 def parse_bvh(text: str, path: str | Path = "<bvh>") -> Motion:
@@ -316,10 +337,13 @@ def _motion_from_channels(skeleton: Skeleton, values: np.ndarray, fps: float, pa
     return Motion(skeleton, fps, translations[:, 0].copy(), rotations, local)
 
 
-def motion_to_channels(motion: Motion) -> np.ndarray:
-    """The BVH channel values ``[T, C]`` of a motion, in the skeleton's channel layout."""
+def motion_to_channels(motion: Motion, scale: float = 1.0) -> np.ndarray:
+    """The BVH channel values ``[T, C]`` of a motion, in the skeleton's channel layout.
+
+    Positions are multiplied by ``scale`` (file units per centimetre).
+    """
     skel = motion.skeleton
-    trans = motion.joint_translations()
+    trans = motion.joint_translations() * scale
     out = np.zeros((motion.num_frames, skel.num_channels))
     col = 0
     for k, chans in enumerate(skel.channels):
@@ -336,8 +360,13 @@ def motion_to_channels(motion: Motion) -> np.ndarray:
     return out
 
 
-def format_bvh(motion: Motion, precision: int = 6) -> str:
+def format_bvh(motion: Motion, precision: int = 6, units: str = "cm") -> str:
+    """BVH text of ``motion``; lengths in ``units`` (``cm`` or ``m``)."""
     skel = motion.skeleton
+    scale = _unit_scale(units)
+    offsets = skel.offsets * scale
+    if skel.has_position(0):
+        offsets[0] = 0.0  # the root's channels carry its absolute position
     children: dict[int, list[int]] = {k: [] for k in range(len(skel))}
     for k in range(1, len(skel)):
         children[int(skel.parents[k])].append(k)
@@ -352,7 +381,7 @@ def format_bvh(motion: Motion, precision: int = 6) -> str:
         written.append(k)
         out.append(f"{pad}{'ROOT' if depth == 0 else 'JOINT'} {skel.names[k]}")
         out.append(pad + "{")
-        out.append(f"{pad}  OFFSET {fmt(skel.offsets[k])}")
+        out.append(f"{pad}  OFFSET {fmt(offsets[k])}")
         chans = skel.channels[k]
         out.append(f"{pad}  CHANNELS {len(chans)}" + "".join(" " + c for c in chans))
         for c in children[k]:
@@ -362,7 +391,7 @@ def format_bvh(motion: Motion, precision: int = 6) -> str:
                 [
                     f"{pad}  End Site",
                     pad + "  {",
-                    f"{pad}    OFFSET {fmt(skel.end_sites[k])}",
+                    f"{pad}    OFFSET {fmt(skel.end_sites[k] * scale)}",
                     pad + "  }",
                 ]
             )
@@ -370,7 +399,7 @@ def format_bvh(motion: Motion, precision: int = 6) -> str:
 
     emit(0, 0)
     out += ["MOTION", f"Frames: {motion.num_frames}", f"Frame Time: {1.0 / motion.fps:.8f}"]
-    values = _columns_in_joint_order(motion_to_channels(motion), skel, written)
+    values = _columns_in_joint_order(motion_to_channels(motion, scale), skel, written)
     row_fmt = " ".join([f"%.{precision}f"] * values.shape[1])
     out += [row_fmt % tuple(row) for row in values.tolist()]  # Python floats format faster
     return "\n".join(out) + "\n"
@@ -388,14 +417,24 @@ def _columns_in_joint_order(values: np.ndarray, skel: Skeleton, order: list[int]
     return values[:, np.concatenate(cols).astype(np.int64)]
 
 
-def save_bvh(motion: Motion, path: str | Path, precision: int = 6) -> None:
-    """Write ``motion`` as BVH (UTF-8, LF line ends), atomically: complete or absent."""
+def _unit_scale(units: str) -> float:
+    if units not in UNIT_SCALE:
+        raise MotionFormatError(f"units must be one of {', '.join(UNIT_SCALE)}, got {units!r}")
+    return UNIT_SCALE[units]
+
+
+def save_bvh(motion: Motion, path: str | Path, precision: int = 6, units: str = "cm") -> None:
+    """Write ``motion`` as BVH (UTF-8, LF line ends), atomically: complete or absent.
+
+    ``units`` is ``cm`` (our motion's own unit) or ``m`` (for tools that assume metres).
+    """
+    _unit_scale(units)
     skel = motion.skeleton
     if any(skel.rotation_order(k) and len(skel.rotation_order(k)) != 3 for k in range(len(skel))):
         raise MotionFormatError("every rotated joint needs three rotation channels to save", path)
     if not _all_finite(motion):
         raise MotionFormatError("motion has NaN or inf values, refusing to write", path)
-    text = format_bvh(motion, precision)
+    text = format_bvh(motion, precision, units)
     with atomic_path(path) as tmp:
         # UTF-8, as load_bvh reads: joint names need not be ASCII.
         tmp.write_text(text, encoding="utf-8", newline="\n")

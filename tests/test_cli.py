@@ -1,9 +1,13 @@
+import argparse
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
+import soundfile as sf
 
-from semgest.cli import main
+from semgest.cli import build_parser, main
 from semgest.motion import Motion, Skeleton, load_bvh, save_bvh
 
 ROOT_CHANNELS = ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")
@@ -55,10 +59,70 @@ def test_bad_file_gives_one_line_naming_it_and_exit_code_2(tmp_path, capsys):
     assert len(err.splitlines()) == 1
 
 
-def test_convert_refuses_non_bvh_output_and_writes_nothing(small_bvh, tmp_path):
-    out = tmp_path / "out.fbx"
+def test_convert_refuses_an_unknown_output_type_and_writes_nothing(small_bvh, tmp_path, capsys):
+    out = tmp_path / "out.xyz"
     assert main(["motion", "convert", str(small_bvh), str(out)]) == 2
     assert not out.exists()
+    assert ".bvh, .glb, .npz, .fbx" in capsys.readouterr().err
+
+
+def _all_parsers(parser, path=("semgest",)):
+    yield path, parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield from _all_parsers(sub, (*path, name))
+
+
+def test_every_option_and_argument_has_help():
+    missing = []
+    for path, parser in _all_parsers(build_parser()):
+        for action in parser._actions:
+            if isinstance(action, argparse._HelpAction | argparse._SubParsersAction):
+                continue
+            if action.help is None:
+                missing.append(" ".join(path) + " " + (action.option_strings or [action.dest])[0])
+    assert not missing, "no help text: " + ", ".join(missing)
+
+
+def test_former_spellings_still_work_but_are_hidden(capsys):
+    parse = build_parser().parse_args
+    args = parse(["synth", "a.wav", "--retriever", "embedding", "--density", "1"])
+    assert args.backend == "embedding" and args.density == 1.0
+    args = parse(["retrieve", "hi", "--bias", "0.5"])
+    assert args.density == 0.5
+    with pytest.raises(SystemExit):
+        main(["synth", "--help"])
+    shown = capsys.readouterr().out
+    assert "--backend" in shown and "--retriever" not in shown and "--base-url" in shown
+
+
+def test_a_closed_pipe_is_not_a_traceback():
+    run = subprocess.run(f"{sys.executable} -m semgest library list | true", shell=True,
+                         capture_output=True, text=True)
+    assert "Traceback" not in run.stderr and "BrokenPipe" not in run.stderr
+
+
+def test_warnings_are_plain_sentences(capsys):
+    from semgest.cli import _show_warning
+
+    _show_warning(UserWarning("no transcript: rhythmic gestures only"), UserWarning, "x.py", 1)
+    assert capsys.readouterr().err == "semgest: warning: no transcript: rhythmic gestures only\n"
+
+
+def test_synth_checks_its_inputs_before_loading_models(tmp_path, capsys, monkeypatch):
+    import semgest.pipeline as pipeline
+
+    def no_loading(*args, **kwargs):
+        raise AssertionError("models were loaded before the inputs were checked")
+
+    monkeypatch.setattr(pipeline, "load_models", no_loading)
+    assert main(["synth", str(tmp_path / "missing.wav")]) == 2
+    assert "missing.wav" in capsys.readouterr().err
+    audio = tmp_path / "talk.wav"
+    sf.write(audio, np.zeros(1600, dtype=np.float32), 16000)
+    assert main(["synth", str(audio), "--transcript", str(tmp_path / "none.TextGrid")]) == 2
+    assert "none.TextGrid" in capsys.readouterr().err
 
 
 def test_align_names_a_missing_transcript(tmp_path, capsys):

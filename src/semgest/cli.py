@@ -9,6 +9,9 @@ from pathlib import Path
 
 from semgest.errors import SemgestError
 
+# the rigs of semgest.motion.rigs.RIG_NAMES, listed here so --help needs no imports
+RIG_CHOICES = ["default", "mixamo", "ue5", "unity-humanoid", "smplx"]
+
 
 def _motion_info(args: argparse.Namespace) -> None:
     from semgest.motion.retarget import load_motion
@@ -36,18 +39,12 @@ def _motion_info(args: argparse.Namespace) -> None:
 
 
 def _motion_convert(args: argparse.Namespace) -> None:
-    from semgest.motion import save_bvh
-    from semgest.motion.retarget import load_motion, to_default
+    from semgest.motion.files import convert_motion
 
-    if Path(args.output).suffix.lower() != ".bvh":
-        raise SemgestError("only BVH output is supported (use a .bvh name)", args.output)
-    motion = load_motion(args.input)
-    if args.to_skeleton == "default":
-        motion = to_default(motion)
-    if args.fps:
-        motion = motion.resample(args.fps)
-    save_bvh(motion, args.output)
-    print(f"wrote {args.output}: {motion.num_frames} frames at {motion.fps:g} fps")
+    motion = convert_motion(args.input, args.output, skeleton=args.to_skeleton, fps=args.fps,
+                            units=args.units)
+    print(f"wrote {args.output}: {motion.num_frames} frames at {motion.fps:g} fps, "
+          f"{len(motion.skeleton)} joints")
 
 
 def _parse_frames(text: str) -> list[int]:
@@ -168,12 +165,12 @@ def _add_library_commands(sub) -> None:
     render.add_argument("-o", "--output", type=Path, required=True, help="sheet.png")
     build = action("build", _library_build, "solve authored clips to BVH in a new folder")
     build.add_argument("source", type=Path, help="library folder to build from")
-    build.add_argument("-o", "--output", type=Path, required=True)
+    build.add_argument("-o", "--output", type=Path, required=True, help="library folder to write")
     seg = action("import-seg", _library_import_seg, "inventory for a licensed SeG copy")
     seg.add_argument("seg_dir", type=Path, help="folder with SeG_list.xlsx and bvh/")
-    seg.add_argument("-o", "--output", type=Path, required=True)
+    seg.add_argument("-o", "--output", type=Path, required=True, help="library folder to write")
     seg.add_argument("--ids", choices=["semantic", "naive"], help="also assign identifiers")
-    seg.add_argument("--seed", type=int, default=0)
+    seg.add_argument("--seed", type=int, default=0, help="random seed of the identifier clustering")
     similar = with_library(action("similar", _library_similar,
                                   "find motion like a gesture in other motion (Sec. 7.4)"))
     similar.add_argument("gesture", help="library gesture identifier")
@@ -191,11 +188,14 @@ def _add_library_commands(sub) -> None:
     similar.add_argument("--vision-url", help="OpenAI-compatible vision endpoint (filter)")
     similar.add_argument("--vision-model", help="model name at that endpoint")
     similar.add_argument("--no-cache", action="store_true", help="re-encode the base")
-    similar.add_argument("--json", action="store_true")
+    similar.add_argument("--json", action="store_true", help="one JSON object on stdout")
     ids = action("assign-ids", _library_assign_ids, "give every gesture a digit identifier")
-    ids.add_argument("library_dir", type=Path)
-    ids.add_argument("--scheme", choices=["semantic", "naive"], default="semantic")
-    ids.add_argument("--seed", type=int, default=0)
+    ids.add_argument("library_dir", type=Path,
+                     help="the library folder whose identifiers to rewrite")
+    ids.add_argument("--scheme", choices=["semantic", "naive"], default="semantic",
+                     help="semantic: similar gestures share identifier prefixes (paper); naive: "
+                          "numbered in order")
+    ids.add_argument("--seed", type=int, default=0, help="random seed of the clustering")
 
 
 def _align(args: argparse.Namespace) -> None:
@@ -231,9 +231,10 @@ def _add_audio_commands(sub) -> None:
                             "it is missing or the match is poor; piper is the most accurate")
     align.set_defaults(func=_align)
     tts = sub.add_parser("tts", help="synthesise speech, with exact word timings")
-    tts.add_argument("text")
+    tts.add_argument("text", help="the text to speak")
     tts.add_argument("-o", "--output", type=Path, required=True, help="speech.wav")
-    tts.add_argument("--engine", choices=["auto", "piper", "espeak"], default="auto")
+    tts.add_argument("--engine", choices=["auto", "piper", "espeak"], default="auto",
+                     help="voice: piper (default when installed) or espeak-ng")
     tts.set_defaults(func=_tts)
 
 
@@ -305,7 +306,7 @@ def _eval_synth(args: argparse.Namespace) -> None:
         args.data, runs=args.runs, seed=args.seed, out_dir=args.output, model_dir=args.model,
         library=args.library, fgd_encoder=args.fgd_encoder, sc_encoder=args.sc_encoder,
         reference=args.reference, max_items=args.max_items, naive_adapter=args.naive_adapter,
-        option_overrides={"retriever": args.retriever} if args.retriever else None,
+        option_overrides={"retriever": args.backend} if args.backend else None,
         progress=not args.json)
     if args.json:
         print(json.dumps(result))
@@ -337,7 +338,7 @@ def _eval_retriever(args: argparse.Namespace) -> None:
     from semgest.retrieval.evaluate import eval_command
 
     print(eval_command(args.library, args.split, backend=args.backend, mode=args.mode,
-                       model_dir=args.model, bias=args.bias, base_url=args.base_url,
+                       model_dir=args.model, bias=args.density, base_url=args.base_url,
                        model_name=args.model_name, as_json=args.json, progress=not args.json))
 
 
@@ -346,19 +347,44 @@ def _retrieve(args: argparse.Namespace) -> None:
 
     print(retrieve_command(args.text, library=args.library, backend=args.backend,
                            mode=args.mode, model_dir=args.model, as_json=args.json,
-                           bias=args.bias, base_url=args.base_url, model_name=args.model_name))
+                           bias=args.density, base_url=args.base_url, model_name=args.model_name))
+
+
+BACKENDS = ["local", "embedding", "openai"]
+
+
+def _add_backend_choice(parser, default: str | None = "local") -> None:
+    """``--backend`` (``--retriever`` is its former spelling, kept hidden)."""
+    helptext = ("gesture retriever: the local LLM, the embedding nearest-neighbour baseline, "
+                "or an OpenAI-compatible endpoint (see --base-url)")
+    parser.add_argument("--backend", choices=BACKENDS, default=default, help=helptext)
+    parser.add_argument("--retriever", dest="backend", choices=BACKENDS, default=default,
+                        help=argparse.SUPPRESS)
+
+
+def _add_density(parser) -> None:
+    """``--density`` (``--bias`` is its former spelling, kept hidden)."""
+    parser.add_argument("--density", type=float, default=0.0,
+                        help="gesture density: a logit bias of the local retriever; "
+                             "> 0 places more gestures, < 0 fewer (default 0)")
+    parser.add_argument("--bias", dest="density", type=float, default=0.0,
+                        help=argparse.SUPPRESS)
+
+
+def _add_endpoint_options(parser) -> None:
+    parser.add_argument("--base-url", help="OpenAI-compatible endpoint (backend openai)")
+    parser.add_argument("--model-name", help="model name at that endpoint")
 
 
 def _add_backend_options(parser) -> None:
     parser.add_argument("--library", type=Path, help="library folder (default: shipped)")
-    parser.add_argument("--backend", choices=["local", "openai", "embedding"], default="local")
+    _add_backend_choice(parser)
     parser.add_argument("--mode", choices=["zero", "few", "finetuned"],
                         help="default: finetuned with --model or the packaged adapter (shipped "
                              "library), else few; zero for --backend openai")
     parser.add_argument("--model", type=Path, help="fine-tuned adapter folder")
-    parser.add_argument("--bias", type=float, default=0.0, help="gesture density (logit bias)")
-    parser.add_argument("--base-url", help="OpenAI-compatible endpoint (backend openai)")
-    parser.add_argument("--model-name", help="model name at that endpoint")
+    _add_density(parser)
+    _add_endpoint_options(parser)
     parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
 
 
@@ -367,8 +393,10 @@ def _add_training_commands(sub) -> None:
     what = train.add_subparsers(dest="train_command", metavar="MODEL", required=True)
     tok = what.add_parser("tokenizer", help="body and hand residual VQ-VAE")
     tok.add_argument("--data", required=True, help="reader:path, e.g. seg:../shared/data/seg")
-    tok.add_argument("--preset", choices=["tiny", "demo", "paper"], default="demo")
-    tok.add_argument("-o", "--output", type=Path, required=True)
+    tok.add_argument("--preset", choices=["tiny", "demo", "paper"], default="demo",
+                     help="model size: tiny (tests), demo (CPU, shipped), paper (GPU)")
+    tok.add_argument("-o", "--output", type=Path, required=True,
+                     help="folder for checkpoints and the trained model")
     tok.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     tok.add_argument("--max-minutes", type=float, help="stop (with a checkpoint) after this")
     tok.add_argument("--max-steps", type=int,
@@ -376,7 +404,7 @@ def _add_training_commands(sub) -> None:
                           "default: the preset's")
     tok.add_argument("--quantizer", choices=["rvq", "vq"], help="vq: one codebook (ablation)")
     tok.add_argument("--no-transformer", action="store_true", help="convolutions only")
-    tok.add_argument("--seed", type=int)
+    tok.add_argument("--seed", type=int, help="random seed (default: the preset's)")
     tok.add_argument("--init-from", type=Path,
                      help="start from this trained tokenizer (fine-tune on other data)")
     tok.set_defaults(func=_train_tokenizer)
@@ -393,13 +421,17 @@ def _add_training_commands(sub) -> None:
                      help="weight of the KL to the base's predictions around the strokes "
                           "(default 4; 0 = the paper's merge-interval loss only)")
     gen.add_argument("--max-sentences", type=int, help="annotated sentences to speak")
-    gen.add_argument("--preset", choices=["tiny", "demo", "paper"], default="demo")
-    gen.add_argument("-o", "--output", type=Path, required=True)
-    gen.add_argument("--resume", action="store_true")
-    gen.add_argument("--max-minutes", type=float)
+    gen.add_argument("--preset", choices=["tiny", "demo", "paper"], default="demo",
+                     help="model size: tiny (tests), demo (CPU, shipped), paper (GPU)")
+    gen.add_argument("-o", "--output", type=Path, required=True,
+                     help="folder for checkpoints and the trained model")
+    gen.add_argument("--resume", action="store_true",
+                     help="continue from the last checkpoint in --output")
+    gen.add_argument("--max-minutes", type=float,
+                     help="stop after this many minutes (a checkpoint is kept)")
     gen.add_argument("--max-steps", type=int,
                      help="the run's length in steps (default: the preset's)")
-    gen.add_argument("--seed", type=int)
+    gen.add_argument("--seed", type=int, help="random seed (default: the preset's)")
     gen.set_defaults(func=_train_generator)
     for name, what_for, default in (
             ("fgd-encoder", "motion autoencoder of the FGD metric", None),
@@ -407,44 +439,51 @@ def _add_training_commands(sub) -> None:
         enc = what.add_parser(name, help=what_for)
         enc.add_argument("--data", required=default is None, default=default,
                          help="READER:PATH, 'library', or several joined by commas")
-        enc.add_argument("-o", "--output", type=Path, required=True)
-        enc.add_argument("--preset", choices=["tiny", "demo"], default="demo")
-        enc.add_argument("--max-minutes", type=float)
-        enc.add_argument("--max-steps", type=int)
-        enc.add_argument("--max-clips", type=int)
-        enc.add_argument("--seed", type=int)
+        enc.add_argument("-o", "--output", type=Path, required=True,
+                         help="folder for the trained encoder")
+        enc.add_argument("--preset", choices=["tiny", "demo"], default="demo",
+                         help="model size: tiny (tests) or demo (shipped)")
+        enc.add_argument("--max-minutes", type=float, help="stop after this many minutes")
+        enc.add_argument("--max-steps", type=int, help="stop after this many optimiser steps")
+        enc.add_argument("--max-clips", type=int, help="use at most this many clips")
+        enc.add_argument("--seed", type=int, help="random seed (default: the preset's)")
         enc.set_defaults(func=_train_encoder)
     ret = what.add_parser("retriever", help="LoRA fine-tuning of the local LLM")
     ret.add_argument("--library", type=Path, help="library folder (default: shipped)")
-    ret.add_argument("-o", "--output", type=Path, required=True)
-    ret.add_argument("--max-minutes", type=float, default=50.0)
-    ret.add_argument("--scheme", choices=["semantic", "naive"], default="semantic")
-    ret.add_argument("--json", action="store_true")
+    ret.add_argument("-o", "--output", type=Path, required=True, help="folder for the LoRA adapter")
+    ret.add_argument("--max-minutes", type=float, default=50.0,
+                     help="stop after this many minutes (default 50)")
+    ret.add_argument("--scheme", choices=["semantic", "naive"], default="semantic",
+                     help="identifiers: semantic (paper) or naive (numbered), for the ablation")
+    ret.add_argument("--json", action="store_true", help="one JSON object on stdout")
     ret.set_defaults(func=_train_retriever)
 
     evaluate = sub.add_parser("eval", help="evaluate a stage's model")
     what = evaluate.add_subparsers(dest="eval_command", metavar="MODEL", required=True)
     tok = what.add_parser("tokenizer", help="reconstruction, jitter, code usage")
-    tok.add_argument("--model", type=Path, required=True)
-    tok.add_argument("--data", required=True)
-    tok.add_argument("--split", default="dev")
-    tok.add_argument("--json", action="store_true")
+    tok.add_argument("--model", type=Path, required=True, help="tokenizer folder")
+    tok.add_argument("--data", required=True,
+                     help="dataset spec, e.g. seg:../data/seg or corpus:DIR")
+    tok.add_argument("--split", default="dev", help="which split to evaluate (default dev)")
+    tok.add_argument("--json", action="store_true", help="one JSON object on stdout")
     tok.set_defaults(func=_eval_tokenizer)
     gen = what.add_parser("generator", help="token accuracy and perplexity per level")
-    gen.add_argument("--model", type=Path, required=True)
-    gen.add_argument("--data", required=True)
-    gen.add_argument("--json", action="store_true")
+    gen.add_argument("--model", type=Path, required=True, help="generator folder")
+    gen.add_argument("--data", required=True, help="dataset spec, e.g. corpus:DIR")
+    gen.add_argument("--json", action="store_true", help="one JSON object on stdout")
     gen.add_argument("--no-beat-align", action="store_true", help="skip BeatAlign")
-    gen.add_argument("--seed", type=int, default=0)
+    gen.add_argument("--seed", type=int, default=0, help="random seed of the sampling")
     gen.set_defaults(func=_eval_generator)
     syn = what.add_parser("synth", help="the paper's Table 2: FGD, SC, BeatAlign, diversity")
     syn.add_argument("--data", required=True,
                      help="a dataset with audio (beat2:, synthetic:, ...) or corpus[:test]")
-    syn.add_argument("--runs", type=int, default=10)
-    syn.add_argument("--seed", type=int, default=0)
-    syn.add_argument("-o", "--output", type=Path, default=Path("eval-synth"))
+    syn.add_argument("--runs", type=int, default=10,
+                     help="syntheses per item, averaged (default 10)")
+    syn.add_argument("--seed", type=int, default=0, help="random seed of the first run")
+    syn.add_argument("-o", "--output", type=Path, default=Path("eval-synth"),
+                     help="report folder (default eval-synth)")
     syn.add_argument("--model", type=Path, help="model folder (default: the packaged demo)")
-    syn.add_argument("--library", type=Path)
+    syn.add_argument("--library", type=Path, help="gesture library (default: shipped)")
     syn.add_argument("--fgd-encoder", type=Path,
                      help="FGD encoder folder (default: the packaged one, own data only)")
     syn.add_argument("--sc-encoder", type=Path,
@@ -453,24 +492,24 @@ def _add_training_commands(sub) -> None:
                      help="retriever adapter trained with --scheme naive, for the "
                           "naive-indexer row (left out without one)")
     syn.add_argument("--reference", help="real motion for FGD when --data has none")
-    syn.add_argument("--max-items", type=int)
-    syn.add_argument("--retriever", choices=["local", "embedding", "openai"])
-    syn.add_argument("--json", action="store_true")
+    syn.add_argument("--max-items", type=int, help="evaluate at most this many items")
+    _add_backend_choice(syn, default=None)
+    syn.add_argument("--json", action="store_true", help="one JSON object on stdout")
     syn.set_defaults(func=_eval_synth)
     mot = what.add_parser("motion", help="how lifelike a motion is: speed, variety, "
                           "gesture space, head, spine, twist; beside a reference")
     mot.add_argument("motion", type=Path, help="the motion to measure (.bvh or SMPL-X .npz)")
     mot.add_argument("--reference", type=Path, help="a real speaker's motion to compare with")
     mot.add_argument("--audio", type=Path, help="the speech, for BeatAlign")
-    mot.add_argument("--json", action="store_true")
+    mot.add_argument("--json", action="store_true", help="one JSON object on stdout")
     mot.set_defaults(func=_eval_motion)
     ret = what.add_parser("retriever", help="identifier validity, placement F1, density")
     _add_backend_options(ret)
-    ret.add_argument("--split", default="test")
+    ret.add_argument("--split", default="test", help="which split to evaluate (default test)")
     ret.set_defaults(func=_eval_retriever)
 
     retrieve = sub.add_parser("retrieve", help="insert gesture identifiers into a transcript")
-    retrieve.add_argument("text")
+    retrieve.add_argument("text", help="the sentence(s) to annotate with gestures")
     _add_backend_options(retrieve)
     retrieve.set_defaults(func=_retrieve)
 
@@ -479,9 +518,10 @@ def _synth_options(args: argparse.Namespace):
     from semgest.pipeline import SynthOptions
 
     return SynthOptions(semantic=not args.no_semantic, beat_snap=not args.no_beat_snap,
-                        blend=not args.hard_replace, seed=args.seed, retriever=args.retriever,
+                        blend=not args.hard_replace, seed=args.seed, retriever=args.backend,
                         density_bias=args.density, hand_shapes=not args.decoded_hands,
-                        library_arms=not args.decoded_arms)
+                        library_arms=not args.decoded_arms, retriever_url=args.base_url,
+                        retriever_model=args.model_name)
 
 
 def _synth(args: argparse.Namespace) -> None:
@@ -512,7 +552,8 @@ def _add_synthesis_commands(sub) -> None:
     synth.add_argument("-o", "--output", type=Path, help="result folder (default synth-NAME)")
     synth.add_argument("--library", type=Path, help="gesture library (default: shipped)")
     synth.add_argument("--model", type=Path, help="model folder (default: the packaged demo)")
-    synth.add_argument("--seed", type=int, default=0)
+    synth.add_argument("--seed", type=int, default=0,
+                       help="random seed of the rhythmic motion (same seed, same motion)")
     synth.add_argument("--no-semantic", action="store_true",
                        help="ablation: rhythmic gestures only")
     synth.add_argument("--no-beat-snap", action="store_true",
@@ -525,19 +566,20 @@ def _add_synthesis_commands(sub) -> None:
     synth.add_argument("--decoded-arms", action="store_true",
                        help="the paper's path: gesture arms as the tokenizer decodes the "
                             "stroke, not the library clip's (which keeps where the hands go)")
-    synth.add_argument("--retriever", choices=["local", "embedding", "openai"],
-                       default="local")
-    synth.add_argument("--density", type=float, default=0.0,
-                       help="gesture density bias (local retriever; > 0 places more)")
+    _add_backend_choice(synth)
+    _add_endpoint_options(synth)
+    _add_density(synth)
     synth.add_argument("--no-video", action="store_true", help="skip preview.mp4")
     synth.add_argument("--no-viewer", action="store_true", help="skip viewer.html")
     synth.add_argument("--json", action="store_true", help="one JSON object on stdout")
     synth.set_defaults(func=_synth)
     demo = sub.add_parser("demo", help="the packaged models on a bundled sample speech")
-    demo.add_argument("-o", "--output", type=Path, default=Path("semgest-demo"))
-    demo.add_argument("--seed", type=int, default=0)
-    demo.add_argument("--no-video", action="store_true")
-    demo.add_argument("--no-viewer", action="store_true")
+    demo.add_argument("-o", "--output", type=Path, default=Path("semgest-demo"),
+                      help="result folder (default semgest-demo)")
+    demo.add_argument("--seed", type=int, default=0,
+                      help="random seed of the rhythmic motion (same seed, same motion)")
+    demo.add_argument("--no-video", action="store_true", help="skip preview.mp4")
+    demo.add_argument("--no-viewer", action="store_true", help="skip viewer.html")
     demo.set_defaults(func=_demo)
 
 
@@ -568,13 +610,15 @@ def _add_edit_command(sub) -> None:
                       help="library gesture to put in its place")
     edit.add_argument("--with-clip", metavar="FILE.bvh[:START-END]",
                       help="a clip of a motion file (seconds) to put in its place")
-    edit.add_argument("--remove", type=int, action="append", metavar="K")
+    edit.add_argument("--remove", type=int, action="append", metavar="K",
+                      help="remove gesture K of timeline.json (repeatable)")
     edit.add_argument("--add", metavar="ID[:VARIANT]", help="a library gesture to add")
     edit.add_argument("--at-word", type=int, metavar="N", help="its trigger word (0-based)")
     edit.add_argument("--model", type=Path, help="model folder (default: the result's)")
-    edit.add_argument("--library", type=Path)
-    edit.add_argument("--no-video", action="store_true")
-    edit.add_argument("--no-viewer", action="store_true")
+    edit.add_argument("--library", type=Path,
+                      help="gesture library (default: the result's, else shipped)")
+    edit.add_argument("--no-video", action="store_true", help="skip preview.mp4")
+    edit.add_argument("--no-viewer", action="store_true", help="skip viewer.html")
     edit.set_defaults(func=_edit)
 
 
@@ -600,20 +644,20 @@ def _add_data_commands(sub) -> None:
     what = data.add_subparsers(dest="data_command", metavar="ACTION", required=True)
     syn = what.add_parser("synthetic", help="TTS speech of our corpus + procedural "
                           "rhythmic motion (the demo generator's training data)")
-    syn.add_argument("-o", "--output", type=Path, required=True)
+    syn.add_argument("-o", "--output", type=Path, required=True, help="corpus folder to write")
     syn.add_argument("--speakers", type=int, default=3, help="voices/styles (default 3)")
     syn.add_argument("--share", type=float, default=0.4,
                      help="fraction of the train sentences each speaker says")
-    syn.add_argument("--seed", type=int, default=0)
+    syn.add_argument("--seed", type=int, default=0, help="random seed")
     syn.add_argument("--silence-jitter", type=float, metavar="S",
                      help="spread in seconds of each clip's lead-in silence (half of it for "
                      "pauses and the tail; default 1.5); 0: the same silences in every clip")
-    syn.add_argument("--max-clips", type=int)
+    syn.add_argument("--max-clips", type=int, help="build at most this many clips")
     cov = what.add_parser("coverage", help="motion through the arms' whole reach with every "
                           "hand shape (the tokenizer's pose coverage; no speech)")
-    cov.add_argument("-o", "--output", type=Path, required=True)
+    cov.add_argument("-o", "--output", type=Path, required=True, help="folder to write")
     cov.add_argument("--minutes", type=float, default=30.0, help="how much (default 30)")
-    cov.add_argument("--seed", type=int, default=0)
+    cov.add_argument("--seed", type=int, default=0, help="random seed")
     cov.set_defaults(func=_data_coverage)
     syn.set_defaults(func=_data_synthetic)
 
@@ -628,21 +672,26 @@ def build_parser() -> argparse.ArgumentParser:
     _add_synthesis_commands(sub)
     _add_edit_command(sub)
 
-    motion = sub.add_parser("motion", help="inspect and convert motion files (BVH, SMPL-X npz)")
+    motion = sub.add_parser("motion", help="inspect and convert motion files (BVH, GLB, npz, FBX)")
     motion_sub = motion.add_subparsers(dest="motion_command", metavar="ACTION", required=True)
     info = motion_sub.add_parser("info", help="joints, fingers, frames, fps, duration")
-    info.add_argument("file", type=Path)
+    info.add_argument("file", type=Path, help="motion file: .bvh, .glb, .npz (SMPL-X) or .fbx")
     info.add_argument("--json", action="store_true", help="one JSON object on stdout")
     info.set_defaults(func=_motion_info)
-    convert = motion_sub.add_parser("convert", help="resample and/or retarget, write BVH")
-    convert.add_argument("input", type=Path)
-    convert.add_argument("output", type=Path)
+    convert = motion_sub.add_parser(
+        "convert", help="between .bvh, .glb, .npz (SMPL-X) and .fbx (with Blender); "
+                        "retarget to a standard rig; resample")
+    convert.add_argument("input", type=Path, help="motion file: .bvh, .glb, .npz or .fbx")
+    convert.add_argument("output", type=Path, help="written by its suffix: .bvh, .glb, .npz, .fbx")
     convert.add_argument("--fps", type=float, help="resample to this frame rate")
-    convert.add_argument("--to-skeleton", choices=["default"], help="retarget to a skeleton")
+    convert.add_argument("--to-skeleton", choices=RIG_CHOICES,
+                         help="retarget to this rig (names, hierarchy and rest pose)")
+    convert.add_argument("--units", choices=["cm", "m"], default="cm",
+                         help="length unit of BVH output (default: cm; GLB is always metres)")
     convert.set_defaults(func=_motion_convert)
 
     render = sub.add_parser("render", help="render a motion to MP4 or a PNG contact sheet")
-    render.add_argument("motion", type=Path)
+    render.add_argument("motion", type=Path, help="motion file: .bvh, .glb, .npz (SMPL-X) or .fbx")
     render.add_argument("-o", "--output", type=Path, required=True, help="out.mp4 or sheet.png")
     render.add_argument("--audio", type=Path, help="speech to mux into the video")
     render.add_argument("--compare", type=Path, help="a second motion shown side by side")
@@ -665,20 +714,33 @@ def _version() -> str:
     return f"semgest {__version__}"
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as one plain sentence on stderr, without Python's class and file names."""
+    print(f"semgest: warning: {message}", file=file or sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
+    import os
     import warnings
 
     # transformers' notice about its own cache API is for us, not for the user.
     warnings.filterwarnings("ignore", message=".*past_key_values.*", category=FutureWarning)
+    warnings.showwarning = _show_warning
     args = build_parser().parse_args(argv)
     try:
         args.func(args)
+        sys.stdout.flush()
     except SemgestError as exc:
         print(f"semgest: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("semgest: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (``semgest library list | head``): not an error of ours.
+        # Point stdout at /dev/null so the interpreter's final flush does not fail again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     return 0
 
 

@@ -43,6 +43,10 @@ class PlannedGesture:
     variant: int = 0
     hands: str = "both"
 
+    @property
+    def id(self) -> str:
+        return self.gesture_id
+
     def as_json(self) -> dict:
         d = asdict(self)
         d["id"] = d.pop("gesture_id")

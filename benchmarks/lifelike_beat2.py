@@ -28,7 +28,7 @@ from semgest.audio.transcript import read_transcript
 from semgest.eval.metrics import beat_align
 from semgest.eval.motion_stats import compare_statistics, motion_statistics
 from semgest.motion.bvh import save_bvh
-from semgest.motion.retarget import load_motion
+from semgest.motion.files import load_motion
 from semgest.pipeline import SynthOptions, load_models, synthesize
 
 DATA = Path(os.environ.get("SEMGEST_SHARED_DATA", Path(__file__).parents[2] / "shared/data"))

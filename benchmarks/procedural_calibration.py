@@ -23,7 +23,7 @@ from semgest.audio.io import ANALYSIS_SR, load_audio
 from semgest.audio.transcript import read_transcript
 from semgest.data.procedural import loudness_envelope, procedural_motion, random_style
 from semgest.eval.motion_stats import compare_statistics, motion_statistics, statistics_table
-from semgest.motion.retarget import load_motion
+from semgest.motion.files import load_motion
 
 DATA = Path(os.environ.get("SEMGEST_SHARED_DATA", Path(__file__).parents[2] / "shared/data"))
 

@@ -50,6 +50,21 @@ def test_motion_convert_resamples(small_bvh, tmp_path, capsys):
     assert converted.num_frames == 30
 
 
+def test_motion_convert_to_a_standard_rig_as_glb(tmp_path, capsys):
+    from semgest.motion.files import load_motion
+    from semgest.motion.skeletons import default_skeleton
+
+    skel = default_skeleton()
+    rots = np.zeros((10, len(skel), 4))
+    rots[..., 3] = 1.0
+    save_bvh(Motion(skel, 30.0, np.tile(skel.offsets[0], (10, 1)), rots), tmp_path / "a.bvh")
+    out = tmp_path / "ue5.glb"
+    assert main(["motion", "convert", str(tmp_path / "a.bvh"), str(out), "--to-skeleton",
+                 "ue5"]) == 0
+    assert "10 frames at 30 fps" in capsys.readouterr().out
+    assert "upperarm_l" in load_motion(out).skeleton.names
+
+
 def test_bad_file_gives_one_line_naming_it_and_exit_code_2(tmp_path, capsys):
     bad = tmp_path / "broken.bvh"
     bad.write_text("HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n")

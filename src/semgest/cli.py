@@ -14,7 +14,7 @@ RIG_CHOICES = ["default", "mixamo", "ue5", "unity-humanoid", "smplx"]
 
 
 def _motion_info(args: argparse.Namespace) -> None:
-    from semgest.motion.retarget import load_motion
+    from semgest.motion.files import load_motion
 
     motion = load_motion(args.file)
     skel = motion.skeleton
@@ -57,7 +57,7 @@ def _parse_frames(text: str) -> list[int]:
 
 
 def _render(args: argparse.Namespace) -> None:
-    from semgest.motion.retarget import load_motion
+    from semgest.motion.files import load_motion
     from semgest.render import render_contact_sheet, render_video
 
     motion = load_motion(args.motion)
@@ -214,6 +214,19 @@ def _align(args: argparse.Namespace) -> None:
         print(f"wrote {args.output}: {len(result.words)} words, confidence {result.confidence:.2f}")
 
 
+def _transcribe(args: argparse.Namespace) -> None:
+    from semgest.audio import asr
+    from semgest.audio.io import audio_info
+
+    audio_info(args.audio)
+    words = asr.transcribe(args.audio, retime=not args.no_retime)
+    if args.output is None:
+        print(json.dumps(words.to_json()))
+        return
+    words.save_json(args.output)
+    print(f"wrote {args.output}: {len(words)} words")
+
+
 def _tts(args: argparse.Namespace) -> None:
     from semgest.audio.tts import tts_to_files
 
@@ -230,6 +243,14 @@ def _add_audio_commands(sub) -> None:
                        help="reference voice: auto = espeak-ng's library (fast), piper if "
                             "it is missing or the match is poor; piper is the most accurate")
     align.set_defaults(func=_align)
+    rec = sub.add_parser("transcribe", help="words with times from audio alone, by offline "
+                         "speech recognition (Whisper tiny.en; the asr extra)")
+    rec.add_argument("audio", type=Path, help="speech recording (wav, flac, ogg, mp3)")
+    rec.add_argument("-o", "--output", type=Path, help="words.json (default: stdout)")
+    rec.add_argument("--no-retime", action="store_true",
+                     help="keep Whisper's word times instead of re-timing the words by "
+                          "forced alignment (about 60 ms later at the median)")
+    rec.set_defaults(func=_transcribe)
     tts = sub.add_parser("tts", help="synthesise speech, with exact word timings")
     tts.add_argument("text", help="the text to speak")
     tts.add_argument("-o", "--output", type=Path, required=True, help="speech.wav")
@@ -520,20 +541,42 @@ def _synth_options(args: argparse.Namespace):
     return SynthOptions(semantic=not args.no_semantic, beat_snap=not args.no_beat_snap,
                         blend=not args.hard_replace, seed=args.seed, retriever=args.backend,
                         density_bias=args.density, hand_shapes=not args.decoded_hands,
-                        library_arms=not args.decoded_arms, retriever_url=args.base_url,
+                        library_arms=not args.decoded_arms, asr=not args.no_asr,
+                        retriever_url=args.base_url,
                         retriever_model=args.model_name)
 
 
-def _synth(args: argparse.Namespace) -> None:
+def _synth(args: argparse.Namespace) -> int:
     from semgest.pipeline import synth_command
 
     if args.transcript is not None and args.text is not None:
         raise SemgestError("give --transcript or --text, not both")
-    print(synth_command(args.audio, args.output, transcript=args.transcript, text=args.text,
+    if len(args.audio) > 1 or args.audio[0].is_dir():
+        return _synth_many(args)
+    print(synth_command(args.audio[0], args.output, transcript=args.transcript, text=args.text,
                         model_dir=args.model, library=args.library,
                         options=_synth_options(args), video=not args.no_video,
                         viewer=not args.no_viewer, as_json=args.json,
                         progress=not args.json))
+    return 0
+
+
+def _synth_many(args: argparse.Namespace) -> int:
+    from semgest.batch import find_items, report, synth_many
+
+    if args.transcript is not None or args.text is not None:
+        raise SemgestError("with several inputs each transcript is found beside its audio "
+                           "by name (talk.wav + talk.TextGrid); --transcript/--text take one")
+    items = find_items(args.audio, args.output or Path("synth-results"))
+    outcomes = synth_many(items, model_dir=args.model, library=args.library,
+                          options=_synth_options(args), video=not args.no_video,
+                          viewer=not args.no_viewer, jobs=args.jobs, progress=not args.json)
+    if args.json:
+        print(json.dumps({"results": [{"audio": str(o.item.audio), "out_dir": str(o.item.output),
+                                       "error": o.error} for o in outcomes]}))
+    else:
+        print(report(outcomes))
+    return 1 if any(o.error for o in outcomes) else 0
 
 
 def _demo(args: argparse.Namespace) -> None:
@@ -545,15 +588,26 @@ def _demo(args: argparse.Namespace) -> None:
 
 def _add_synthesis_commands(sub) -> None:
     synth = sub.add_parser("synth", help="speech (+ transcript) to gesture animation")
-    synth.add_argument("audio", type=Path, help="speech recording (wav, flac, ogg)")
+    synth.add_argument("audio", type=Path, nargs="+",
+                       help="speech recording (wav, flac, ogg, mp3); several, or folders of "
+                            "them, each with its transcript beside it by name, go into "
+                            "-o DIR/NAME/")
     synth.add_argument("--transcript", type=Path,
                        help="TextGrid, JSON words, SRT/VTT, or plain text (force-aligned)")
     synth.add_argument("--text", help="the words spoken (force-aligned to the audio)")
-    synth.add_argument("-o", "--output", type=Path, help="result folder (default synth-NAME)")
+    synth.add_argument("-o", "--output", type=Path,
+                       help="result folder (default synth-NAME; several inputs: the folder "
+                            "of their folders, default synth-results)")
+    synth.add_argument("--jobs", type=int, default=1,
+                       help="worker processes for several inputs, each loading the models "
+                            "(about 1.5 GB each; default 1)")
     synth.add_argument("--library", type=Path, help="gesture library (default: shipped)")
     synth.add_argument("--model", type=Path, help="model folder (default: the packaged demo)")
     synth.add_argument("--seed", type=int, default=0,
                        help="random seed of the rhythmic motion (same seed, same motion)")
+    synth.add_argument("--no-asr", action="store_true",
+                       help="without --transcript or --text, do not recognise the words: "
+                            "rhythmic gestures only")
     synth.add_argument("--no-semantic", action="store_true",
                        help="ablation: rhythmic gestures only")
     synth.add_argument("--no-beat-snap", action="store_true",
@@ -728,7 +782,7 @@ def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
     args = build_parser().parse_args(argv)
     try:
-        args.func(args)
+        status = args.func(args)
         sys.stdout.flush()
     except SemgestError as exc:
         print(f"semgest: error: {exc}", file=sys.stderr)
@@ -741,7 +795,7 @@ def main(argv: list[str] | None = None) -> int:
         # Point stdout at /dev/null so the interpreter's final flush does not fail again.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
-    return 0
+    return status if isinstance(status, int) else 0
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ import pytest
 import soundfile as sf
 
 from semgest.audio import align as align_mod
+from semgest.audio import tts
 from semgest.audio.align import align, align_files, warp
 from semgest.audio.transcript import Words, read_transcript
 from semgest.audio.tts import espeak_library_available, piper_available, synthesize
@@ -109,6 +110,18 @@ def test_reference_voice_choice(monkeypatch):
     assert align_mod._reference("piper").n_mfcc == 9  # piper's matching is unchanged
     with pytest.raises(SemgestError, match="unknown TTS engine"):
         align_mod._reference("festival")
+
+
+def test_espeak_library_from_the_pip_package_comes_first():
+    espeakng_loader = pytest.importorskip("espeakng_loader")
+    locations = tts.espeak_library_locations()
+    assert locations[0] == (espeakng_loader.get_library_path(), espeakng_loader.get_data_path())
+    assert all(data is None for _, data in locations[1:])  # the system's: its own data
+    # loaded with its bundled voice data (speaking here would shift later alignments'
+    # confidence: the library keeps state between phrases)
+    library = tts._espeak_library()
+    assert library is not None and library.path == espeakng_loader.get_library_path()
+    assert library.sample_rate == 22050
 
 
 def test_low_espeak_confidence_falls_back_to_piper(monkeypatch):

@@ -9,7 +9,6 @@ from scipy.spatial.transform import Rotation
 from semgest.errors import MotionFormatError, SemgestError
 from semgest.motion import Motion, Skeleton, load_bvh, save_bvh
 from semgest.motion.retarget import (
-    load_motion,
     load_smplx_npz,
     resolve_joint_map,
     retarget,
@@ -106,6 +105,13 @@ def test_unmapped_target_joints_get_the_neutral_pose():
     unmapped = [j for j, n in enumerate(skel.names) if n not in jmap]
     assert skel.index("Chest2") in unmapped and len(unmapped) == 31
     assert np.all(quat_angle_deg(out.rotations[:, unmapped], neutral[unmapped]) < 1e-6)
+
+
+def test_retarget_refuses_non_finite_motion():
+    source = random_motion(default_skeleton(), frames=3, seed=6)
+    source.root_translation[1, 2] = np.inf
+    with pytest.raises(SemgestError, match="NaN or inf"):
+        retarget(source)
 
 
 def test_joint_map_errors_name_the_joint():
@@ -256,18 +262,11 @@ def test_load_smplx_npz_rejects_missing_and_non_npz_files(tmp_path):
         load_smplx_npz(tmp_path / "single.npy")
 
 
-def test_load_motion_dispatches_on_the_extension(tmp_path):
-    save_bvh(random_motion(default_skeleton(), frames=3), tmp_path / "a.bvh")
-    assert len(load_motion(tmp_path / "a.bvh").skeleton) == 51
-    _write_npz(tmp_path / "b.npz", **_good_arrays())
-    assert len(load_motion(tmp_path / "b.npz").skeleton) == 55
-    with pytest.raises(MotionFormatError, match=r"'\.fbx'"):
-        load_motion(tmp_path / "c.fbx")
-
-
 def test_every_known_map_retargets_its_own_skeleton():
     # A map must be usable on the skeleton it is detected for (no missing names).
-    assert set(JOINT_MAPS) == {"seg", "beat", "zeggs", "bandai", "smplx"}
+    assert set(JOINT_MAPS) == {
+        "seg", "beat", "zeggs", "bandai", "smplx", "mixamo", "ue5", "unity-humanoid"
+    }
     for make in (beat_like_skeleton, zeggs_like_skeleton, default_skeleton):
         out = to_default(random_motion(make(), frames=2))
         assert np.all(np.isfinite(out.rotations))

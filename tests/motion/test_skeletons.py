@@ -115,6 +115,23 @@ def test_detect_skeleton_by_joint_names(seg_dir, bandai_dir):
     assert joint_map_for(smplx_skeleton())["Hips"] == "pelvis"
 
 
+def test_namespaced_and_plain_mixamo_names_are_detected_beside_beat_and_zeggs():
+    # BEAT and ZEGGS carry every plain Mixamo name too: their signatures must still win.
+    assert detect_skeleton(beat_like_skeleton()) == "beat"
+    assert detect_skeleton(zeggs_like_skeleton()) == "zeggs"
+    names = ["Hips", "Spine", "Spine1", "Spine2", "Neck", "Head"]
+    for side in ("Left", "Right"):
+        names += [side + n for n in ("Shoulder", "Arm", "ForeArm", "Hand")]
+        names += [f"{side}Hand{f}{k}" for f in ("Thumb", "Index", "Middle", "Ring", "Pinky")
+                  for k in (1, 2, 3)]
+        names += [side + n for n in ("UpLeg", "Leg", "Foot", "ToeBase")]
+    for prefix in ("", "mixamorig:", "mixamorig7:"):
+        skel = Skeleton([prefix + n for n in names], [-1] + [0] * (len(names) - 1),
+                        np.zeros((len(names), 3)), [("Xrotation",)] * len(names))
+        assert detect_skeleton(skel) == "mixamo"
+        assert joint_map_for(skel)["LeftFinger42"] == prefix + "LeftHandPinky3"
+
+
 def test_detect_skeleton_rejects_an_unknown_skeleton():
     skel = Skeleton(["root", "arm"], [-1, 0], [[0, 0, 0], [1, 0, 0]], [("Xrotation",)] * 2)
     with pytest.raises(SemgestError, match="unknown skeleton"):

@@ -13,6 +13,7 @@ from semgest.errors import SemgestError
 from semgest.generator import GestureGenerator
 from semgest.generator.config import GeneratorConfig
 from semgest.motion.bvh import load_bvh
+from semgest.motion.gltf import load_glb
 from semgest.pipeline import SynthOptions, load_models, synthesize, write_outputs
 
 
@@ -27,14 +28,17 @@ def test_synthesis_places_the_gesture_on_a_beat_and_writes_every_output(models, 
     assert result.motion.num_frames == round(4.0 * result.motion.fps)
     out = tmp_path / "result"
     write_outputs(result, out, video=False, viewer=False, progress=False)
-    assert sorted(p.name for p in out.iterdir()) == ["motion.bvh", "speech.wav",
+    assert sorted(p.name for p in out.iterdir()) == ["motion.bvh", "motion.glb", "speech.wav",
                                                      "timeline.json", "tokens.json"]
     timeline = json.loads((out / "timeline.json").read_text())
     assert timeline["gestures"][0]["id"] == "thumbs_up"
     assert [w["word"] for w in timeline["words"]] == WORDS and timeline["beats"]
     assert set(timeline["timings_s"]) >= {"features", "retrieval", "generation", "merge",
-                                          "decode", "bvh"}
+                                          "decode", "bvh", "glb"}
     assert load_bvh(out / "motion.bvh").num_frames == result.motion.num_frames
+    glb = load_glb(out / "motion.glb")
+    assert glb.num_frames == result.motion.num_frames
+    np.testing.assert_allclose(glb.positions(), result.motion.positions(), atol=0.1)
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".result")]
 
 

@@ -1,4 +1,5 @@
-"""viewer.html: self-contained, its data decodes back to the motion, and it plays in Chromium."""
+"""viewer.html: self-contained, its data decodes back to the motion, and in headless
+Chromium it draws the skinned character with three.js, animated on the page's clock."""
 
 from __future__ import annotations
 
@@ -22,9 +23,10 @@ import pytest
 
 from semgest.errors import SemgestError
 from semgest.motion import Motion
+from semgest.motion.gltf import load_glb
 from semgest.motion.skeletons import default_skeleton, neutral_pose
 from semgest.render import write_viewer
-from semgest.render.viewer import decode_positions
+from semgest.render.viewer import decode_glb, three_bundle
 
 TIMELINE = {
     "duration_s": 3.0,
@@ -42,10 +44,12 @@ TIMELINE = {
         {"id": "shrug", "label": "SHRUG", "merge_time": 2.6},  # no start/end: a default bar
     ],
 }
+# Namespace names that three.js passes to createElementNS: identifiers, never fetched.
+NAMESPACE_URIS = {"http://www.w3.org/1999/xhtml"}
 
 
 def tiny_motion(frames: int = 12, fps: float = 60.0) -> Motion:
-    """The default skeleton in its neutral pose, the right arm swinging a little."""
+    """The default skeleton standing in its neutral pose, the right arm swinging up."""
     skel = default_skeleton()
     rot = np.tile(neutral_pose(skel), (frames, 1, 1))
     angle = np.linspace(0.0, 0.8, frames)
@@ -84,32 +88,39 @@ def viewer_file(tmp_path_factory) -> Path:
 # -- the file -----------------------------------------------------------------------------
 def test_the_file_is_self_contained(viewer_file):
     html = viewer_file.read_text(encoding="utf-8")
-    assert "http://" not in html and "https://" not in html
+    urls = set(re.findall(r"\b(?:https?|wss?)://[^\s\"'`)<>]*", html))
+    assert urls <= NAMESPACE_URIS, urls - NAMESPACE_URIS
     assert not re.search(r"<script[^>]*\bsrc\s*=", html, re.IGNORECASE)
     assert not re.search(r"<link[^>]*stylesheet", html, re.IGNORECASE)
-    assert not re.search(r"\b(fetch|XMLHttpRequest|import)\s*\(", html)
-    assert html.count("</script>") == 2  # the data block cannot close itself early
+    assert not re.search(r"\b(importScripts|WebSocket|EventSource|sendBeacon)\s*\(", html)
+    assert not re.search(r"\bimport\s*\(|^\s*import\s", html, re.MULTILINE)
+    bundle = three_bundle()
+    assert bundle in html and "SemgestThree" in bundle  # three.js inlined, not referenced
+    assert html.count("</script>") == 3  # data, three.js, the page: none closes early
     assert "<title>tiny &lt;test&gt;</title>" in html
     assert not list(viewer_file.parent.glob(".*.part*"))  # written atomically
 
 
-def test_the_data_decodes_back_to_the_motions_positions(viewer_file):
-    data = embedded_data(viewer_file.read_text(encoding="utf-8"))["motion"]
+def test_the_vendored_three_js_keeps_its_licence():
+    vendor = Path(__file__).parents[2] / "src" / "semgest" / "render" / "vendor"
+    licence = (vendor / "LICENSE-three.txt").read_text(encoding="utf-8")
+    assert "MIT License" in licence and "three.js authors" in licence
+    assert re.match(r"/\* three\.js r\d+ \(npm three@[\d.]+\)", three_bundle())
+
+
+def test_the_glb_inside_decodes_back_to_the_motion(viewer_file, tmp_path):
+    data = embedded_data(viewer_file.read_text(encoding="utf-8"))
+    glb = decode_glb(data)
+    assert glb[:4] == b"glTF"
+    glb_file = tmp_path / "character.glb"
+    glb_file.write_bytes(glb)
+    shown = load_glb(glb_file)
     motion = tiny_motion()
     expected = motion.positions()[::2]  # 60 fps shown at 30
-    got = decode_positions(data)
-    j = data["num_joints"]
-    assert j == len(motion.skeleton) and data["names"][:j] == motion.skeleton.names
-    assert data["parents"][:j] == motion.skeleton.parents.tolist()
-    assert data["fps"] == 30.0 and got.shape[0] == len(expected)
-    assert np.abs(got[:, :j] - expected).max() <= data["step"] / 2 + 1e-6
-    # End Sites (finger tips, head top) follow, hanging from their joints.
-    ends, owners = motion.end_site_positions()
-    n_ends = len(owners)
-    assert data["parents"][j:j + n_ends] == owners
-    assert np.abs(got[:, j:j + n_ends] - ends[::2]).max() <= data["step"] / 2 + 1e-6
-    # Every drawn part refers to real points.
-    assert max(max(s) for s in data["segments"]) < data["num_points"]
+    assert shown.skeleton.names == motion.skeleton.names
+    assert data["motion"]["fps"] == 30.0 and data["motion"]["num_frames"] == len(expected)
+    assert shown.num_frames == len(expected)
+    assert np.abs(shown.positions() - expected).max() < 0.05  # cm
 
 
 def test_the_timeline_and_audio_are_embedded(viewer_file):
@@ -139,6 +150,13 @@ def test_no_audio_no_timeline_and_raw_audio(tmp_path):
         assert w.getframerate() == rate and w.getnframes() == rate
 
 
+def test_a_frame_rate_that_does_not_divide_is_resampled(tmp_path):
+    page = write_viewer(tmp_path / "v.html", tiny_motion(50, fps=50.0), fps=30.0)
+    data = embedded_data(page.read_text(encoding="utf-8"))["motion"]
+    assert data["fps"] == 30.0 and data["source_fps"] == 50.0
+    assert data["num_frames"] == 30 and data["duration_s"] == pytest.approx(49 / 50, abs=0.04)
+
+
 def test_without_ffmpeg_the_wav_itself_is_embedded(tmp_path, monkeypatch):
     import semgest.render.viewer as viewer
 
@@ -157,6 +175,10 @@ def test_bad_input_is_a_clear_error(tmp_path):
         write_viewer(tmp_path / "v.html", tiny_motion(4), timeline=tmp_path / "t.json")
     with pytest.raises(SemgestError, match="folder"):
         write_viewer(tmp_path, tiny_motion(4))
+    bad = tiny_motion(4)
+    bad.rotations[0, 3] = np.nan
+    with pytest.raises(SemgestError, match="non-finite"):
+        write_viewer(tmp_path / "v.html", bad)
     assert not (tmp_path / "v.html").exists()
 
 
@@ -175,9 +197,10 @@ def find_chromium() -> str | None:
 class DevTools:
     """Just enough of the Chrome DevTools protocol over a websocket (RFC 6455), stdlib only."""
 
-    def __init__(self, url: str, timeout: float = 10.0):
+    def __init__(self, url: str, timeout: float = 30.0):
         m = re.match(r"ws://([^:/]+):(\d+)(/.*)", url)
         assert m, url
+        self.timeout = timeout
         self.sock = socket.create_connection((m.group(1), int(m.group(2))), timeout=timeout)
         key = base64.b64encode(os.urandom(16)).decode()
         self.sock.sendall(
@@ -250,6 +273,7 @@ class DevTools:
         if session:
             msg["sessionId"] = session
         self._send_frame(1, json.dumps(msg).encode())
+        self.sock.settimeout(self.timeout)  # wait_for may have left a short one
         while True:
             reply = self._message()
             if reply.get("id") == self.next_id:
@@ -296,17 +320,19 @@ class DevTools:
 
 @contextlib.contextmanager
 def browser_page(width: int = 1000, height: int = 760):
-    """A headless Chromium tab driven over DevTools: yields ``(devtools, session)``."""
+    """A headless Chromium tab driven over DevTools: yields ``(devtools, session)``.
+    WebGL runs on SwiftShader (software), so no GPU is needed."""
     exe = find_chromium()
     if exe is None:
         pytest.skip("chromium is not installed (apt-get install chromium), or set SEMGEST_CHROMIUM")
     profile = tempfile.mkdtemp(prefix="semgest-chromium-")
     log = open(os.path.join(profile, "stderr.log"), "wb")  # noqa: SIM115 (closed below)
     proc = subprocess.Popen(
-        [exe, "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run",
-         "--no-default-browser-check", "--disable-extensions", "--mute-audio",
-         "--autoplay-policy=no-user-gesture-required", "--remote-debugging-port=0",
-         f"--user-data-dir={profile}", f"--window-size={width},{height}", "about:blank"],
+        [exe, "--headless=new", "--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
+         "--enable-unsafe-swiftshader", "--no-first-run", "--no-default-browser-check",
+         "--disable-extensions", "--mute-audio", "--autoplay-policy=no-user-gesture-required",
+         "--remote-debugging-port=0", f"--user-data-dir={profile}",
+         f"--window-size={width},{height}", "about:blank"],
         stdout=subprocess.DEVNULL, stderr=log)
     devtools = None
     try:
@@ -323,7 +349,7 @@ def browser_page(width: int = 1000, height: int = 760):
         devtools = DevTools(f"ws://127.0.0.1:{port}{path}")
         target = devtools.call("Target.createTarget", url="about:blank")["targetId"]
         session = devtools.call("Target.attachToTarget", targetId=target, flatten=True)["sessionId"]
-        for domain in ("Runtime", "Log", "Page"):
+        for domain in ("Runtime", "Log", "Page", "Network"):
             devtools.call(f"{domain}.enable", session)
         devtools.call("Emulation.setDeviceMetricsOverride", session, width=width, height=height,
                       deviceScaleFactor=1, mobile=False)
@@ -350,21 +376,34 @@ def evaluate(devtools: DevTools, session: str, expression: str):
     return result["result"].get("value")
 
 
-def open_and_play(devtools, session, url: str, seconds: float = 1.0) -> dict:
-    """Load the page, press its play button, let it play, and report its state."""
+def open_page(devtools, session, url: str, ready: str = "window.semgestViewer && "
+              "semgestViewer.ready", timeout: float = 20.0) -> None:
+    """Navigate and wait until ``ready`` (a JS expression) holds."""
     devtools.events = [e for e in devtools.events if e.get("method") != "Page.loadEventFired"]
     devtools.call("Page.navigate", session, url=url)
     assert devtools.wait_for("Page.loadEventFired", 15), "the page did not load"
-    assert evaluate(devtools, session, "!!(window.semgestViewer && semgestViewer.ready)")
+    deadline = time.monotonic() + timeout
+    while not evaluate(devtools, session, f"!!({ready})"):
+        assert time.monotonic() < deadline, f"not ready in {timeout} s: {ready}"
+        devtools.pump(0.05)
+
+
+def requested_urls(devtools) -> list[str]:
+    return [e["params"]["request"]["url"] for e in devtools.events
+            if e.get("method") == "Network.requestWillBeSent"]
+
+
+def open_and_play(devtools, session, url: str, seconds: float = 1.0) -> dict:
+    """Load the page, press its play button, let it play, and report its state."""
+    open_page(devtools, session, url)
+    assert evaluate(devtools, session, "semgestViewer.loaded"), "the character did not load"
     evaluate(devtools, session, "document.getElementById('play').click(), true")
     devtools.pump(seconds)
     return evaluate(devtools, session, """({
         time: semgestViewer.time, playing: semgestViewer.playing,
         frames: semgestViewer.framesDrawn, audio: semgestViewer.audioTime,
         caption: document.getElementById('caption').innerText,
-        captionOn: document.getElementById('caption').classList.contains('on'),
-        view: (() => { const r = document.getElementById('view').getBoundingClientRect();
-                       return [r.left, r.top, r.width, r.height]; })() })""")
+        captionOn: document.getElementById('caption').classList.contains('on') })""")
 
 
 def screenshot(devtools, session):
@@ -372,6 +411,27 @@ def screenshot(devtools, session):
 
     png = devtools.call("Page.captureScreenshot", session, format="png")["data"]
     return Image.open(io.BytesIO(base64.b64decode(png))).convert("RGB")
+
+
+def shot_at(devtools, session, t: float, character: bool = True) -> np.ndarray:
+    """The page paused at time ``t``, with or without the character, as an RGB array; the
+    caption and subtitle hidden (they fade in and out)."""
+    evaluate(devtools, session, f"""semgestViewer.pause(), semgestViewer.seek({t}),
+        ["caption", "subtitle"].forEach(id => document.getElementById(id).hidden = true),
+        semgestViewer.three.character.visible = {str(character).lower()},
+        semgestViewer.render(), true""")
+    devtools.pump(0.15)
+    return np.asarray(screenshot(devtools, session)).astype(int)
+
+
+def changed(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.abs(a - b).sum(axis=-1) > 30
+
+
+def rect(devtools, session, element_id: str) -> list[float]:
+    return evaluate(devtools, session, f"""(() => {{
+        const r = document.getElementById({json.dumps(element_id)}).getBoundingClientRect();
+        return [r.left, r.top, r.right, r.bottom]; }})()""")
 
 
 def click_gesture_bar(devtools, session, gesture_id: str) -> float:
@@ -391,26 +451,64 @@ def click_gesture_bar(devtools, session, gesture_id: str) -> float:
     return evaluate(devtools, session, "semgestViewer.time")
 
 
-def test_plays_in_headless_chromium_and_shows_the_figure(viewer_file, tmp_path):
+def test_plays_in_headless_chromium_and_draws_the_character(viewer_file, tmp_path):
     silent = write_viewer(tmp_path / "silent.html", tiny_motion(40))  # no audio, no timeline
     with browser_page() as (devtools, session):
         state = open_and_play(devtools, session, viewer_file.as_uri(), seconds=1.0)
-        image = screenshot(devtools, session)
+        view = rect(devtools, session, "view")
+        bones = evaluate(devtools, session, """(() => { let n = 0;
+            semgestViewer.three.character.traverse(o => { if (o.isBone) n++; }); return n; })()""")
+        start, end = shot_at(devtools, session, 0.0), shot_at(devtools, session, 0.2)
+        empty = shot_at(devtools, session, 0.0, character=False)
         seeked = click_gesture_bar(devtools, session, "shrug")
         silent_state = open_and_play(devtools, session, silent.as_uri(), seconds=0.5)
         devtools.pump(0.2)
-        problems = devtools.problems()
+        problems, urls = devtools.problems(), requested_urls(devtools)
     assert not problems, problems
+    assert all(u.startswith(("file:", "data:", "blob:")) for u in urls), urls  # no network
+    assert bones == 51
     assert silent_state["time"] > 0.2, silent_state  # its own clock
     assert state["playing"] and 0.5 < state["time"] < 2.5, state
-    assert state["frames"] > 5, state
+    assert state["frames"] >= 2, state  # redrawn while playing (software WebGL is slow)
+    if state["audio"] and state["audio"] > 0.3:  # the sound plays: the animation follows it
+        assert abs(state["audio"] - state["time"]) < 0.15, state
     assert seeked == pytest.approx(1.85, abs=1e-3)  # clicking a bar seeks to its start
     assert state["captionOn"] and "POINT AT YOU" in state["caption"], state  # t is in 0.4..2.2
-    # The figure: saturated pixels (blue left limbs, red right, gold fingers) in the view,
-    # around its centre; the background, grid and shadow are all grey.
-    x, y, w, h = (round(v) for v in state["view"])
-    rgb = np.asarray(image).astype(int)[y:y + h, x:x + w]
-    saturated = (rgb.max(axis=-1) - rgb.min(axis=-1)) > 60
-    ys, xs = np.nonzero(saturated)
-    assert len(xs) > 400, f"only {len(xs)} figure pixels"
-    assert abs(xs.mean() - w / 2) < 0.15 * w and abs(ys.mean() - h / 2) < 0.3 * h
+    # The character: pixels that change when it is hidden, around the middle of the view.
+    x0, y0, x1, y1 = (round(v) for v in view)
+    body = changed(start, empty)[y0:y1, x0:x1]
+    ys, xs = np.nonzero(body)
+    assert len(xs) > 3000, f"only {len(xs)} character pixels"
+    assert abs(xs.mean() - (x1 - x0) / 2) < 0.15 * (x1 - x0)
+    assert ys.min() > 0.05 * (y1 - y0) and ys.max() < 0.97 * (y1 - y0)  # the whole body, feet in
+    # It animates: the right arm swings between 0 and 0.2 s.
+    moved = changed(start, end)[y0:y1, x0:x1]
+    assert moved.sum() > 300, moved.sum()
+
+
+def test_the_layout_fits_narrow_and_wide_screens(viewer_file):
+    """At 400 px wide and at 1280 px: the caption stays above the head, the body is inside
+    the view, and every control is on screen."""
+    with browser_page(400, 720) as (devtools, session):
+        for width, height in ((400, 720), (1280, 800)):
+            devtools.call("Emulation.setDeviceMetricsOverride", session, width=width,
+                          height=height, deviceScaleFactor=1, mobile=False)
+            open_page(devtools, session, viewer_file.as_uri())
+            check_layout(devtools, session, width, height)
+        problems = devtools.problems()
+    assert not problems, problems
+
+
+def check_layout(devtools, session, width: int, height: int) -> None:
+    full = shot_at(devtools, session, 1.0)  # POINT AT YOU is captioned at 1 s
+    empty = shot_at(devtools, session, 1.0, character=False)
+    evaluate(devtools, session, "document.getElementById('caption').hidden = false")
+    caption, view = rect(devtools, session, "caption"), rect(devtools, session, "view")
+    assert evaluate(devtools, session,
+                    "document.getElementById('caption').classList.contains('on')")
+    ys = np.nonzero(changed(full, empty))[0]
+    assert caption[3] < ys.min(), (width, caption, ys.min())  # the caption clears the head
+    assert view[1] < ys.min() and ys.max() < view[3]  # head and feet inside the view
+    for name in ("play", "scrub", "rate", "loop", "viewFull", "viewUpper"):
+        left, top, right, bottom = rect(devtools, session, name)
+        assert left >= 0 and right <= width and top >= 0 and bottom <= height, (name, width)

@@ -12,11 +12,12 @@ Two engines, chosen by ``engine="auto"``:
   synthesised on its own, trimmed and concatenated with short gaps, so its timing is
   exact by construction (at the cost of choppy prosody).
 
-A third, for forced alignment only: **espeak-ng's library** (``libespeak-ng``, same Debian
-package) speaking whole phrases in one call (:func:`iter_espeak_phrases`), its word
-times taken from the synthesiser's own word and phoneme events. Formant speech sounds
-robotic, but it is ~50x cheaper than piper's neural vocoder, which is what matters for a
-reference that only dynamic time warping ever listens to.
+A third, for forced alignment only: **espeak-ng's library** (``libespeak-ng``, from the pip
+package ``espeakng-loader`` when installed, else the Debian package) speaking whole
+phrases in one call (:func:`iter_espeak_phrases`), its word times taken from the
+synthesiser's own word and phoneme events. Formant speech sounds robotic, but it is ~50x
+cheaper than piper's neural vocoder, which is what matters for a reference that only
+dynamic time warping ever listens to.
 
 Text is synthesised sentence by sentence (and in phrases of at most
 :data:`MAX_PHRASE_WORDS` words for unpunctuated text), streamed to disk, so long texts
@@ -46,6 +47,11 @@ from pathlib import Path
 
 import numpy as np
 import soundfile as sf
+
+try:  # optional: libespeak-ng and its data bundled in a pip package
+    import espeakng_loader
+except ImportError:
+    espeakng_loader = None
 
 from semgest.audio.transcript import Word, Words, split_sentences
 from semgest.errors import SemgestError
@@ -277,11 +283,13 @@ class _EspeakLibrary:
     """libespeak-ng in synchronous mode. Its state is global, so one phrase at a time,
     and it is loaded once per process (terminating and re-initialising it can hang)."""
 
-    def __init__(self, path: str):
+    def __init__(self, path: str, data_dir: str | None = None):
+        self.path = path
         self._lib = ctypes.CDLL(path)
         _declare_espeak_functions(self._lib)
         self.sample_rate = self._lib.espeak_Initialize(
-            _ESPEAK_SYNCHRONOUS, 0, None, _ESPEAK_DONT_EXIT | _ESPEAK_PHONEME_EVENTS)
+            _ESPEAK_SYNCHRONOUS, 0, None if data_dir is None else os.fsencode(data_dir),
+            _ESPEAK_DONT_EXIT | _ESPEAK_PHONEME_EVENTS)
         if self.sample_rate <= 0 or self._lib.espeak_SetVoiceByName(b"en-us") != 0:
             raise OSError("libespeak-ng failed to initialise with the en-us voice")
         self._callback = _SynthCallback(self._collect)  # kept alive as long as the library
@@ -323,15 +331,28 @@ class _EspeakLibrary:
         return (np.concatenate(audio) if audio else np.zeros(0, np.int16)), events
 
 
+def espeak_library_locations() -> list[tuple[str, str | None]]:
+    """Where libespeak-ng may be, best first, as (library, data directory or None for the
+    library's own default): the copy bundled in the pip package ``espeakng-loader``, which
+    needs no system package, then the system's."""
+    found: list[tuple[str, str | None]] = []
+    if espeakng_loader is not None:
+        with contextlib.suppress(RuntimeError):  # a broken install without its data
+            found.append((espeakng_loader.get_library_path(), espeakng_loader.get_data_path()))
+    system = ctypes.util.find_library("espeak-ng")
+    if system is not None:
+        found.append((system, None))
+    return found
+
+
 @functools.lru_cache(maxsize=1)
 def _espeak_library() -> _EspeakLibrary | None:
-    path = ctypes.util.find_library("espeak-ng")
-    if path is None:
-        return None
-    try:
-        return _EspeakLibrary(path)
-    except (OSError, AttributeError):
-        return None
+    for path, data_dir in espeak_library_locations():
+        try:
+            return _EspeakLibrary(path, data_dir)
+        except (OSError, AttributeError):
+            continue
+    return None
 
 
 def espeak_library_available() -> bool:
@@ -408,7 +429,8 @@ def espeak_phrase(tokens: list[str], rate_wpm: int, word_gap: int) -> SpeechPiec
     in 10 ms units), with its word times from the synthesiser's events."""
     library = _espeak_library()
     if library is None:
-        raise SemgestError("libespeak-ng is not installed (apt-get install espeak-ng)")
+        raise SemgestError("libespeak-ng is not installed (pip install espeakng-loader, "
+                           "or apt-get install espeak-ng)")
     samples, events = library.speak(" ".join(tokens), rate_wpm, word_gap)
     sr = library.sample_rate
     return SpeechPiece(samples.astype(np.float32) / 32768.0, sr,

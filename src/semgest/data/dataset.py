@@ -10,7 +10,8 @@ from semgest.audio.transcript import read_transcript
 from semgest.data.clip import Clip
 from semgest.data.readers import READERS, ClipSource
 from semgest.errors import SemgestError
-from semgest.motion.retarget import load_motion, to_default
+from semgest.motion.files import load_motion
+from semgest.motion.retarget import to_default
 from semgest.motion.skeletons import detect_skeleton
 
 _PROGRESS_FROM = 20  # clips; fewer load quickly enough not to need a bar

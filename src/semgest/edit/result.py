@@ -127,7 +127,8 @@ def parse_clip(spec: str) -> tuple[Path, float | None, float | None]:
 
 def clip_latents(models, spec: str) -> tuple[str, str, dict[str, np.ndarray]]:
     """(gesture id, label, latents per part) of a clip cut from a motion file."""
-    from semgest.motion.retarget import load_motion, to_default
+    from semgest.motion.files import load_motion
+    from semgest.motion.retarget import to_default
 
     path, start, end = parse_clip(spec)
     if not path.is_file():

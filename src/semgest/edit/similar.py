@@ -445,7 +445,8 @@ def add_matches_as_variants(library_dir: str | Path, gesture_id: str, matches: S
     from semgest.library.inventory import INVENTORY_NAMES, Clip, save_inventory
     from semgest.library.library import default_library_path, is_default_library, load_library
     from semgest.motion.bvh import save_bvh
-    from semgest.motion.retarget import load_motion, to_default
+    from semgest.motion.files import load_motion
+    from semgest.motion.retarget import to_default
     from semgest.motion.skeletons import default_skeleton
 
     folder = Path(library_dir)

@@ -204,7 +204,8 @@ def load_window_motion(match: Match) -> Motion:
     """The motion of a match's file, on the default skeleton (for rendering)."""
     from pathlib import Path
 
-    from semgest.motion.retarget import load_motion, to_default
+    from semgest.motion.files import load_motion
+    from semgest.motion.retarget import to_default
     from semgest.motion.skeletons import default_skeleton
 
     path = Path(match.file)

@@ -32,8 +32,9 @@ import numpy as np
 
 from semgest.errors import SemgestError
 from semgest.eval.metrics import beat_align
+from semgest.motion.files import load_motion
 from semgest.motion.motion import Motion
-from semgest.motion.retarget import load_motion, to_default
+from semgest.motion.retarget import to_default
 from semgest.motion.rotations import quat_angle_deg
 from semgest.motion.skeletons import default_skeleton
 

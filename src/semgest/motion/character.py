@@ -95,10 +95,7 @@ def build_character(skeleton: Skeleton) -> CharacterMesh:
 
 def _add_bone_chain(builder: _Builder, skeleton: Skeleton, rest: np.ndarray, height: float,
                     chain: list[int]) -> None:
-    points = [rest[j] for j in chain]
-    tip = _tip(skeleton, rest, chain[-1])
-    if tip is not None:
-        points.append(tip)
+    points = _chain_points(skeleton, rest, chain)
     if len(points) < 2:
         return
     finger = bool(skeleton.finger_mask[chain[-1]])
@@ -263,10 +260,7 @@ def _add_hand(builder: _Builder, skeleton: Skeleton, rest: np.ndarray, height: f
                                  _FINGER_RADIUS * height)
     builder.add(vertices, triangles, weights)
     for chain in chains:
-        points = [rest[j] for j in chain]
-        tip = _tip(skeleton, rest, chain[-1])
-        if tip is not None:
-            points.append(tip)
+        points = _chain_points(skeleton, rest, chain)
         if len(points) < 2:
             continue
         base = (_THUMB_RADIUS if chain is thumb else _FINGER_RADIUS) * height
@@ -425,6 +419,12 @@ def _single_chain(skeleton: Skeleton, start: int) -> list[int]:
         if len(kids) != 1:
             return chain
         chain.append(kids[0])
+
+
+def _chain_points(skeleton: Skeleton, rest: np.ndarray, chain: list[int]) -> list[np.ndarray]:
+    """The chain's joint positions, then its tip where it has one."""
+    tip = _tip(skeleton, rest, chain[-1])
+    return [rest[j] for j in chain] + ([] if tip is None else [tip])
 
 
 def _tip(skeleton: Skeleton, rest: np.ndarray, joint: int) -> np.ndarray | None:

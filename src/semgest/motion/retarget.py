@@ -32,7 +32,6 @@ from pathlib import Path
 import numpy as np
 
 from semgest.errors import MotionFormatError, SemgestError
-from semgest.motion.bvh import load_bvh
 from semgest.motion.motion import Motion
 from semgest.motion.rotations import axis_angle_to_quat, matrix_to_quat, quat_to_matrix
 from semgest.motion.skeleton import Skeleton
@@ -65,6 +64,8 @@ def retarget(
     rate is kept; resample with :meth:`Motion.resample`.
     """
     target = default_skeleton() if target is None else target
+    if not (np.isfinite(motion.rotations).all() and np.isfinite(motion.root_translation).all()):
+        raise SemgestError("motion has NaN or inf values; cannot retarget it")
     if joint_map is None:
         joint_map = joint_map_for(motion.skeleton)
     pairs = resolve_joint_map(joint_map, motion.skeleton, target)
@@ -79,19 +80,6 @@ def retarget(
 def to_default(motion: Motion) -> Motion:
     """Retarget a motion of any known skeleton (SeG, BEAT, ZEGGS, Bandai, SMPL-X) to ours."""
     return retarget(motion, default_skeleton(), joint_map_for(motion.skeleton))
-
-
-def load_motion(path: str | Path) -> Motion:
-    """Load a ``.bvh`` (any skeleton, cm) or an SMPL-X ``.npz`` (our template, metres)."""
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".bvh":
-        return load_bvh(path)
-    if suffix == ".npz":
-        return load_smplx_npz(path)
-    raise MotionFormatError(
-        f"unknown motion file type {path.suffix or '(none)'!r}; expected .bvh or .npz", path
-    )
 
 
 # -- joint maps ----------------------------------------------------------------------------
@@ -432,7 +420,6 @@ def _frame_rate(data, path: Path) -> float:
 
 __all__ = [
     "detect_skeleton",
-    "load_motion",
     "load_smplx_npz",
     "resolve_joint_map",
     "rest_alignment",

@@ -312,11 +312,114 @@ def _smplx_map() -> dict[str, str]:
     return out
 
 
+# -- standard rigs: Mixamo, the UE5 Mannequin, Unity Humanoid -------------------------------
+# A rig table lists (rig joint, parent, the default joint it stands for) in topological
+# order; None marks a helper joint of the standard that the default skeleton lacks (extra
+# spine and neck joints, metacarpals), which retargeting holds at a neutral pose. Names and
+# hierarchy follow each standard (public interfaces); semgest.motion.rigs builds skeletons
+# from these tables with our default proportions.
+RigTable = list[tuple[str, str | None, str | None]]
+MIXAMO_PREFIX = "mixamorig:"
+_FINGER_SEGMENTS = ("", "1", "2")  # default joints Finger{f}, Finger{f}1, Finger{f}2
+
+
+def _chain(names: list[str], parent: str | None, defaults: list[str | None]) -> RigTable:
+    """Joints ``names`` each the child of the one before, the first a child of ``parent``."""
+    return list(zip(names, [parent, *names[:-1]], defaults, strict=True))
+
+
+def _finger_defaults(side: str, finger: int) -> list[str | None]:
+    return [f"{side}Finger{finger}{seg}" for seg in _FINGER_SEGMENTS]
+
+
+_LIMB_JOINTS = {
+    "arm": ("Collar", "Shoulder", "Elbow", "Wrist"),
+    "leg": ("Hip", "Knee", "Ankle", "Toe"),
+}
+
+
+def _limb_defaults(side: str, limb: str) -> list[str | None]:
+    return [side + j for j in _LIMB_JOINTS[limb]]
+
+
+def _mixamo_table() -> RigTable:
+    p = MIXAMO_PREFIX
+    spine = ["Hips", "Spine", "Spine1", "Spine2", "Neck", "Head"]
+    rows = _chain([p + n for n in spine], None, ["Hips", "Chest", None, "Chest2", "Neck", "Head"])
+    for side in _SIDES:
+        s = p + side
+        arm = [s + "Shoulder", s + "Arm", s + "ForeArm", s + "Hand"]
+        rows += _chain(arm, p + "Spine2", _limb_defaults(side, "arm"))
+        for f, word in enumerate(_FINGER_WORDS):
+            names = [f"{s}Hand{word}{k}" for k in (1, 2, 3)]
+            rows += _chain(names, s + "Hand", _finger_defaults(side, f))
+    for side in _SIDES:
+        s = p + side
+        leg = [s + "UpLeg", s + "Leg", s + "Foot", s + "ToeBase"]
+        rows += _chain(leg, p + "Hips", _limb_defaults(side, "leg"))
+    return rows
+
+
+def _ue5_table() -> RigTable:
+    spine = ["pelvis", "spine_01", "spine_02", "spine_03", "spine_04", "spine_05"]
+    spine += ["neck_01", "neck_02", "head"]
+    defaults = ["Hips", "Chest", None, None, None, "Chest2", "Neck", None, "Head"]
+    rows = _chain(spine, None, defaults)
+    for side in _SIDES:
+        s = "_" + side[0].lower()
+        arm = [f"clavicle{s}", f"upperarm{s}", f"lowerarm{s}", f"hand{s}"]
+        rows += _chain(arm, "spine_05", _limb_defaults(side, "arm"))
+        for f, word in enumerate(_FINGER_WORDS):
+            w = word.lower()
+            names, defaults = [f"{w}_0{k}{s}" for k in (1, 2, 3)], _finger_defaults(side, f)
+            if w != "thumb":  # the UE5 Mannequin's metacarpals: every finger but the thumb
+                names, defaults = [f"{w}_metacarpal{s}", *names], [None, *defaults]
+            rows += _chain(names, f"hand{s}", defaults)
+    for side in _SIDES:
+        s = "_" + side[0].lower()
+        leg = [f"thigh{s}", f"calf{s}", f"foot{s}", f"ball{s}"]
+        rows += _chain(leg, "pelvis", _limb_defaults(side, "leg"))
+    return rows
+
+
+_UNITY_FINGER_WORDS = ("Thumb", "Index", "Middle", "Ring", "Little")
+_UNITY_SEGMENTS = ("Proximal", "Intermediate", "Distal")
+
+
+def _unity_humanoid_table() -> RigTable:
+    spine = ["Hips", "Spine", "Chest", "UpperChest", "Neck", "Head"]
+    rows = _chain(spine, None, ["Hips", "Chest", None, "Chest2", "Neck", "Head"])
+    for side in _SIDES:
+        arm = [f"{side}Shoulder", f"{side}UpperArm", f"{side}LowerArm", f"{side}Hand"]
+        rows += _chain(arm, "UpperChest", _limb_defaults(side, "arm"))
+        for f, word in enumerate(_UNITY_FINGER_WORDS):
+            names = [f"{side}{word}{seg}" for seg in _UNITY_SEGMENTS]
+            rows += _chain(names, f"{side}Hand", _finger_defaults(side, f))
+    for side in _SIDES:
+        leg = [f"{side}UpperLeg", f"{side}LowerLeg", f"{side}Foot", f"{side}Toes"]
+        rows += _chain(leg, "Hips", _limb_defaults(side, "leg"))
+    return rows
+
+
+RIG_TABLES: dict[str, RigTable] = {
+    "mixamo": _mixamo_table(),
+    "ue5": _ue5_table(),
+    "unity-humanoid": _unity_humanoid_table(),
+}
+
+
+def _rig_map(table: RigTable) -> dict[str, str]:
+    return {default: joint for joint, _, default in table if default is not None}
+
+
 SEG_MAP = _identity_map()
 BEAT_MAP = _mixamo_like_map()
 ZEGGS_MAP = _mixamo_like_map()  # same names as BEAT, without BEAT's metacarpal joints
 BANDAI_MAP = _bandai_map()
 SMPLX_MAP = _smplx_map()
+MIXAMO_MAP = _rig_map(RIG_TABLES["mixamo"])
+UE5_MAP = _rig_map(RIG_TABLES["ue5"])
+UNITY_HUMANOID_MAP = _rig_map(RIG_TABLES["unity-humanoid"])
 
 JOINT_MAPS: dict[str, dict[str, str]] = {
     "seg": SEG_MAP,
@@ -324,25 +427,43 @@ JOINT_MAPS: dict[str, dict[str, str]] = {
     "zeggs": ZEGGS_MAP,
     "bandai": BANDAI_MAP,
     "smplx": SMPLX_MAP,
+    "mixamo": MIXAMO_MAP,
+    "ue5": UE5_MAP,
+    "unity-humanoid": UNITY_HUMANOID_MAP,
 }
-# Joints that tell apart skeletons whose maps coincide (BEAT and ZEGGS).
+# Joints that tell apart skeletons whose maps coincide (BEAT and ZEGGS, and both with a
+# Mixamo skeleton once namespaces are set aside).
 _SIGNATURES: dict[str, tuple[str, ...]] = {
     "beat": ("RightForeFoot", "LeftForeFoot", "RightHandRing"),
     "zeggs": ("RightForeArmEnd", "RightUpLegEnd"),
 }
 
 
+def _plain(name: str) -> str:
+    """A joint name without its namespace (``mixamorig:Hips`` -> ``Hips``).
+
+    Mixamo files name joints ``mixamorig:``, ``mixamorig1:`` ... or, once converted by
+    some tools, with no prefix at all; matching names without namespaces finds them all.
+    """
+    return name.rsplit(":", 1)[-1]
+
+
+def _plain_sources(joint_map: dict[str, str]) -> set[str]:
+    return {_plain(s) for s in joint_map.values()}
+
+
 def detect_skeleton(skeleton: Skeleton) -> str:
     """The name of the known skeleton (a key of :data:`JOINT_MAPS`) that fits by joint names.
 
-    A map fits when the skeleton has every source joint it names; among fitting maps the
-    one naming the most joints wins, then the one whose signature joints are present.
+    A map fits when the skeleton has every source joint it names (namespaces such as
+    ``mixamorig:`` set aside); among fitting maps the one naming the most joints wins, then
+    the one whose signature joints are present.
     """
-    names = set(skeleton.names)
-    fits = [k for k, m in JOINT_MAPS.items() if set(m.values()) <= names]
+    names = {_plain(n) for n in skeleton.names}
+    fits = [k for k, m in JOINT_MAPS.items() if _plain_sources(m) <= names]
     if not fits:
-        best = max(JOINT_MAPS, key=lambda k: len(set(JOINT_MAPS[k].values()) & names))
-        missing = sorted(set(JOINT_MAPS[best].values()) - names)
+        best = max(JOINT_MAPS, key=lambda k: len(_plain_sources(JOINT_MAPS[k]) & names))
+        missing = sorted(_plain_sources(JOINT_MAPS[best]) - names)
         raise SemgestError(
             f"unknown skeleton ({len(names)} joints, root {skeleton.names[0]!r}); closest is "
             f"{best!r} but it lacks {', '.join(missing[:5])}"
@@ -358,5 +479,6 @@ def detect_skeleton(skeleton: Skeleton) -> str:
 
 
 def joint_map_for(skeleton: Skeleton) -> dict[str, str]:
-    """The joint map (default name -> source name) of a known skeleton."""
-    return dict(JOINT_MAPS[detect_skeleton(skeleton)])
+    """The joint map (default name -> source name) of a known skeleton, in its own names."""
+    own = {_plain(n): n for n in skeleton.names}
+    return {t: own[_plain(s)] for t, s in JOINT_MAPS[detect_skeleton(skeleton)].items()}

@@ -1,16 +1,13 @@
 """``viewer.html``: one self-contained page that plays a motion in 3D with its speech audio.
 
-The page (``viewer_template.html``, plain JavaScript on a 2D canvas with its own
-perspective projection) needs no network and no other file. Everything it shows is
-embedded as one JSON block:
+The page (``viewer_template.html``) draws the skinned character of
+:func:`semgest.motion.gltf.glb_bytes` with three.js, whose minified build
+(``vendor/three-viewer.min.js``, MIT, rebuilt by ``tools/build_viewer_bundle.sh``) is
+inlined, so the page needs no network and no other file. Everything it shows is embedded
+as one JSON block:
 
-- the figure of :func:`semgest.render.figure.build_figure` (the same capsules, plates and
-  colours as the MP4 preview), its points resampled to at most ``fps`` frames per second
-  and quantised to ``uint16`` on a uniform grid (``origin + q * step``, cm), little-endian,
-  base64. The first ``num_joints`` points are the skeleton's joints in its order (world
-  positions by forward kinematics, cm, y up, the character facing +Z), then the End Sites
-  (``parents`` says whose), then the figure's virtual points (head axis, chest corners,
-  palm heels; parent -1);
+- the motion as a GLB (base64; metres, Y up, facing +Z), at no more than ``fps`` frames per
+  second; the page plays its animation with three.js's ``AnimationMixer`` on the audio clock;
 - the timeline (words, audio beats, placed gestures), normalised: missing keys are
   tolerated, a gesture without ``start``/``end`` gets a one-second bar whose merge time
   sits three quarters of the way through it (as the stroke is placed, paper Sec. 6);
@@ -35,25 +32,25 @@ from typing import Any
 import numpy as np
 
 from semgest.errors import SemgestError
+from semgest.motion.gltf import glb_bytes
 from semgest.motion.motion import Motion
-from semgest.render.figure import build_figure
 from semgest.render.output import output_file
 from semgest.render.style import DEFAULT_STYLE, Style
 
-DATA_FORMAT = "semgest-viewer/1"
+DATA_FORMAT = "semgest-viewer/2"
 DEFAULT_FPS = 30.0
-MIN_STEP_CM = 0.05  # quantisation step: at most 0.25 mm off, unless the clip spans > 32 m
 MP3_BITRATE = "48k"  # mono speech: about 360 kB a minute
 MP3_RATE = 24000
 DEFAULT_BAR_S = 1.0  # a gesture without start/end: a bar this long, merge time at 3/4
 FFMPEG_TIMEOUT_S = 120
+THREE_BUNDLE = "vendor/three-viewer.min.js"
 
 AUDIO_MIME = {
     ".wav": "audio/wav", ".mp3": "audio/mpeg", ".ogg": "audio/ogg", ".opus": "audio/ogg",
     ".oga": "audio/ogg", ".flac": "audio/flac", ".m4a": "audio/mp4", ".aac": "audio/aac",
     ".webm": "audio/webm",
 }
-_PLACEHOLDER = re.compile(r"@@(TITLE|DATA)@@")
+_PLACEHOLDER = re.compile(r"@@(TITLE|DATA|THREE)@@")
 
 AudioInput = str | Path | tuple[np.ndarray, int] | None
 
@@ -95,8 +92,8 @@ def viewer_data(motion: Motion, *, audio: AudioInput = None,
     if not (fps > 0 and math.isfinite(fps)):
         raise SemgestError(f"viewer frame rate must be positive, got {fps}")
     timeline_data = normalise_timeline(_read_timeline(timeline))
-    with _AudioJob(audio, compress_audio) as job:  # ffmpeg runs while the figure is built
-        motion_data = _motion_data(motion, fps, style)
+    with _AudioJob(audio, compress_audio) as job:  # ffmpeg runs while the GLB is built
+        motion_data = _motion_data(motion, fps)
         audio_data = job.result()
     return {
         "format": DATA_FORMAT,
@@ -109,96 +106,67 @@ def viewer_data(motion: Motion, *, audio: AudioInput = None,
 
 
 def render_html(data: dict[str, Any], title: str) -> str:
-    template = resources.files("semgest.render").joinpath("viewer_template.html")
-    text = template.read_text(encoding="utf-8")
-    values = {"TITLE": _html_escape(str(title)), "DATA": _script_json(data)}
+    folder = resources.files("semgest.render")
+    text = folder.joinpath("viewer_template.html").read_text(encoding="utf-8")
+    values = {"TITLE": _html_escape(str(title)), "DATA": _script_json(data),
+              "THREE": three_bundle()}
     # One pass: a title or a word that happens to contain a placeholder is not re-expanded.
     return _PLACEHOLDER.sub(lambda m: values[m.group(1)], text)
 
 
+def three_bundle() -> str:
+    """The vendored three.js build, checked to be safe inside an inline ``<script>``."""
+    path = resources.files("semgest.render").joinpath(THREE_BUNDLE)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SemgestError("the viewer's three.js build is missing from this install "
+                           "(rebuild it with tools/build_viewer_bundle.sh)", str(path)) from exc
+    lowered = text.lower()
+    if "</script" in lowered or "<!--" in lowered:
+        raise SemgestError("the three.js build cannot be inlined: it contains '</script' "
+                           "or '<!--'", str(path))
+    return text
+
+
 # -- motion -------------------------------------------------------------------------------
-def _motion_data(motion: Motion, fps: float, style: Style) -> dict[str, Any]:
-    out_fps = min(float(fps), float(motion.fps))
-    k = motion.fps / out_fps
-    if round(k) >= 2 and abs(k - round(k)) < 1e-6:  # e.g. 60 -> 30: every other frame, exact
-        k = round(k)
-        lt = None if motion.local_translations is None else motion.local_translations[::k]
-        shown = Motion(motion.skeleton, out_fps, motion.root_translation[::k],
-                       motion.rotations[::k], lt)
-        fig = build_figure(shown, style)
-        points = fig.points
-    else:
-        fig = build_figure(motion, style)
-        points = _resample(fig.points, motion.fps, out_fps)
-    if not np.all(np.isfinite(points)):
-        raise SemgestError("the motion has non-finite joint positions; cannot show it")
-    origin = points.min(axis=(0, 1))
-    span = float((points.max(axis=(0, 1)) - origin).max())
-    step = max(MIN_STEP_CM, span / 65535.0)
-    q = np.rint((points - origin) / step).clip(0, 65535).astype("<u2")
-    skel = motion.skeleton
-    n_joints = len(skel)
-    ends = sorted(skel.end_sites)
-    parents = list(skel.parents.tolist()) + ends
-    parents += [-1] * (points.shape[1] - len(parents))
-    names = list(skel.names) + [f"{skel.names[j]}_end" for j in ends]
-    body = fig.points[:, fig.body]
+def _motion_data(motion: Motion, fps: float) -> dict[str, Any]:
+    shown = _at_most(motion, fps)
+    if not (np.all(np.isfinite(shown.rotations)) and np.all(np.isfinite(shown.root_translation))):
+        raise SemgestError("the motion has non-finite rotations or positions; cannot show it")
     return {
-        "fps": out_fps,
+        "fps": float(shown.fps),
         "source_fps": float(motion.fps),
-        "num_frames": int(points.shape[0]),
-        "duration_s": float(motion.seconds),
-        "num_points": int(points.shape[1]),
-        "num_joints": n_joints,
-        "names": names,
-        "parents": [int(p) for p in parents],
-        "origin": [round(float(v), 4) for v in origin],
-        "step": step,
-        "positions": base64.b64encode(q.tobytes()).decode("ascii"),
-        "segments": fig.segments.tolist(),
-        "radii": np.round(fig.radii, 3).tolist(),
-        "colors": np.round(fig.colors).astype(int).tolist(),
-        "detail": fig.detail.astype(int).tolist(),
-        "sort_bias": np.round(fig.sort_bias, 3).tolist(),
-        "plates": [
-            {"points": [int(p) for p in plate.points], "color": [int(c) for c in plate.color],
-             "margin": round(float(plate.margin), 3), "detail": int(plate.detail),
-             "sort_bias": round(float(plate.sort_bias), 3)}
-            for plate in fig.plates
-        ],
-        "height": round(float(fig.height), 3),
-        "pelvis": int(fig.pelvis),
-        "body": fig.body.astype(int).tolist(),
-        "legs": fig.legs.astype(int).tolist(),
-        "floor_y": round(float(np.nanmin(body[..., 1])), 3),
+        "num_frames": int(shown.num_frames),
+        "duration_s": float(max(shown.num_frames - 1, 0) / shown.fps),
+        "num_joints": len(motion.skeleton),
+        "names": list(motion.skeleton.names),
+        "glb": base64.b64encode(glb_bytes(shown)).decode("ascii"),
     }
 
 
-def _resample(points: np.ndarray, fps: float, out_fps: float) -> np.ndarray:
-    """Positions at ``out_fps`` by linear interpolation between the source frames."""
-    n = points.shape[0]
-    if abs(out_fps - fps) < 1e-9 or n < 2:
-        return points
-    last = (n - 1) / fps
-    times = np.minimum(np.arange(math.floor(last * out_fps + 1e-6) + 1) / out_fps, last)
-    pos = times * fps
-    lo = np.minimum(np.floor(pos).astype(np.int64), n - 2)
-    frac = (pos - lo)[:, None, None]
-    return points[lo] * (1.0 - frac) + points[lo + 1] * frac
+def _at_most(motion: Motion, fps: float) -> Motion:
+    """``motion`` at no more than ``fps`` frames per second: every k-th frame when the rates
+    divide exactly (60 -> 30), else resampled (slerp)."""
+    if motion.fps <= fps:
+        return motion
+    k = motion.fps / fps
+    if round(k) >= 2 and abs(k - round(k)) < 1e-6:
+        k = round(k)
+        lt = None if motion.local_translations is None else motion.local_translations[::k]
+        return Motion(motion.skeleton, motion.fps / k, motion.root_translation[::k],
+                      motion.rotations[::k], lt)
+    return motion.resample(fps)
 
 
-def decode_positions(motion_data: dict[str, Any]) -> np.ndarray:
-    """The embedded points back as ``[T, P, 3]`` cm (what the page computes)."""
-    raw = base64.b64decode(motion_data["positions"])
-    q = np.frombuffer(raw, dtype="<u2").astype(np.float64)
-    q = q.reshape(motion_data["num_frames"], motion_data["num_points"], 3)
-    return np.asarray(motion_data["origin"]) + q * motion_data["step"]
+def decode_glb(data: dict[str, Any]) -> bytes:
+    """The embedded character (GLB bytes) of a page's data block."""
+    return base64.b64decode(data["motion"]["glb"])
 
 
 def _style_data(style: Style) -> dict[str, Any]:
-    keys = ("background_top", "background_bottom", "grid", "shadow_alpha", "rim_factor",
-            "highlight_mix", "depth_brightening", "rim_px", "finger_rim_px", "text")
-    return {k: getattr(style, k) for k in keys}
+    """The colours the page takes from the style: its background (and fog)."""
+    return {"background_bottom": list(style.background_bottom)}
 
 
 # -- timeline -----------------------------------------------------------------------------

@@ -759,7 +759,34 @@ def build_parser() -> argparse.ArgumentParser:
     _add_audio_commands(sub)
     _add_data_commands(sub)
     _add_training_commands(sub)
+    _add_serve_command(sub)
     return parser
+
+
+def _serve(args: argparse.Namespace) -> None:
+    from semgest.serve import run
+
+    run(args.host, args.port, args.results, model=args.model, library=args.library,
+        max_queue=args.max_jobs, max_upload_mb=args.max_upload_mb, video=not args.no_video)
+
+
+def _add_serve_command(sub) -> None:
+    serve = sub.add_parser("serve", help="a local web app: drop speech or type text, watch, "
+                           "play the result, download BVH / GLB (and its JSON API)")
+    serve.add_argument("--host", default="127.0.0.1",
+                       help="address to listen on (default 127.0.0.1: this machine only; "
+                            "the app has no login)")
+    serve.add_argument("--port", type=int, default=8000, help="port (default 8000)")
+    serve.add_argument("--results", type=Path, default=Path("semgest-results"),
+                       help="folder for the jobs' results (default semgest-results)")
+    serve.add_argument("--max-jobs", type=int, default=4,
+                       help="jobs waiting or running at once; more get HTTP 429 (default 4)")
+    serve.add_argument("--max-upload-mb", type=float, default=50,
+                       help="largest upload in MB (default 50)")
+    serve.add_argument("--model", type=Path, help="model folder (default: the packaged demo)")
+    serve.add_argument("--library", type=Path, help="gesture library (default: shipped)")
+    serve.add_argument("--no-video", action="store_true", help="skip preview.mp4 (faster)")
+    serve.set_defaults(func=_serve)
 
 
 def _version() -> str:

@@ -27,6 +27,7 @@ from semgest.motion.gltf import load_glb
 from semgest.motion.skeletons import default_skeleton, neutral_pose
 from semgest.render import write_viewer
 from semgest.render.viewer import decode_glb, three_bundle
+from sound_fakes import tone_wav
 
 TIMELINE = {
     "duration_s": 3.0,
@@ -58,17 +59,6 @@ def tiny_motion(frames: int = 12, fps: float = 60.0) -> Motion:
                           np.cos(angle / 2)], axis=1)
     root = np.tile(skel.offsets[0], (frames, 1))
     return Motion(skel, fps, root, rot)
-
-
-def tone_wav(path: Path, seconds: float = 3.0, rate: int = 16000) -> Path:
-    t = np.arange(int(seconds * rate)) / rate
-    pcm = (0.2 * np.sin(2 * np.pi * 220 * t) * 32767).astype("<i2")
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(rate)
-        w.writeframes(pcm.tobytes())
-    return path
 
 
 def embedded_data(html: str) -> dict:

@@ -2,6 +2,7 @@ import argparse
 import json
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -157,3 +158,20 @@ def test_library_show_unknown_gesture_is_a_clean_error(capsys):
 def test_library_list_counts_the_shipped_gestures(capsys):
     assert main(["library", "list"]) == 0
     assert capsys.readouterr().out.strip().splitlines()[-1].endswith("gestures")
+
+
+def test_ctrl_c_exits_at_once_even_with_a_busy_thread(tmp_path):
+    code = (
+        "import threading, time\n"
+        "from semgest import cli\n"
+        "def busy(args):\n"
+        "    threading.Thread(target=time.sleep, args=(60,)).start()\n"
+        "    raise KeyboardInterrupt\n"
+        "cli._motion_info = busy\n"
+        "cli.main(['motion', 'info', 'x.bvh'])\n"
+    )
+    started = time.perf_counter()
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=50)
+    assert run.returncode == 130 and "semgest: interrupted" in run.stderr
+    assert time.perf_counter() - started < 30  # not joined with the 60 s thread

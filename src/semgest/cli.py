@@ -815,8 +815,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"semgest: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        # The stack has unwound (staged outputs removed); exit now rather than join the
+        # background threads, which may sit in a long native call.
         print("semgest: interrupted", file=sys.stderr)
-        return 130
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
     except BrokenPipeError:
         # The reader went away (``semgest library list | head``): not an error of ours.
         # Point stdout at /dev/null so the interpreter's final flush does not fail again.

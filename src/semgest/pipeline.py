@@ -21,10 +21,11 @@ import json
 import shutil
 import sys
 import tempfile
+import threading
 import time
 import warnings
 from collections.abc import Iterator
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -248,6 +249,21 @@ class SynthResult:
         }
 
 
+def in_background(fn, *args) -> Future:
+    """``fn(*args)`` in a daemon thread: Ctrl-C in the main thread ends the process at once
+    instead of waiting for it (a pool's worker would be joined at exit)."""
+    future: Future = Future()
+
+    def run() -> None:
+        try:
+            future.set_result(fn(*args))
+        except BaseException as exc:  # handed to whoever waits for the result
+            future.set_exception(exc)
+
+    threading.Thread(target=run, daemon=True).start()
+    return future
+
+
 class _Clock:
     """Seconds per stage; stages may run in two threads, so ``total`` is the wall time."""
 
@@ -293,19 +309,18 @@ def synthesize(audio: str | Path, *, transcript: str | Path | None = None,
         # The retriever reads only the words, the generator only the audio: the LLM runs in a
         # second thread beside features, alignment and generation (its big matrix products
         # release the GIL, so the two use both cores). Word indices do not change with times.
-        with ThreadPoolExecutor(max_workers=1) as pool:
-            pending = pool.submit(clock.timed, "retrieval", _retrieve, models, given, options)
-            with clock.stage("features"):
-                feats = audio_features(audio, models.generator.config.token_rate)
-                beats = audio_beats(audio)
-            with clock.stage("alignment"):
-                words = _timed_words(audio, given)
-                _check_words_fit(words, duration, audio)
-            with clock.stage("generation"):
-                tokens = models.generator.generate(feats, top_k=options.top_k,
-                                                   temperature=options.temperature,
-                                                   seed=options.seed)
-            placements = pending.result()
+        pending = in_background(clock.timed, "retrieval", _retrieve, models, given, options)
+        with clock.stage("features"):
+            feats = audio_features(audio, models.generator.config.token_rate)
+            beats = audio_beats(audio)
+        with clock.stage("alignment"):
+            words = _timed_words(audio, given)
+            _check_words_fit(words, duration, audio)
+        with clock.stage("generation"):
+            tokens = models.generator.generate(feats, top_k=options.top_k,
+                                               temperature=options.temperature,
+                                               seed=options.seed)
+        placements = pending.result()
         with clock.stage("merge"):
             stroke_s = models.token_library.seconds
             planned, dropped = plan_merges(
@@ -457,10 +472,9 @@ def _decode(models: Models, tokens, merged, raw, segments, weight, duration: flo
     if not any(s.gesture.hands in ("left", "right") for s in segments):
         return tok.decode_latents(merged, frames, tokens.origin), None
     # One-handed gestures keep the idle arm's rhythmic motion: decode both, one per core.
-    with ThreadPoolExecutor(max_workers=1) as pool:
-        pending = pool.submit(tok.decode_latents, raw, frames, tokens.origin)
-        motion = tok.decode_latents(merged, frames, tokens.origin)
-        raw_motion = pending.result()
+    pending = in_background(tok.decode_latents, raw, frames, tokens.origin)
+    motion = tok.decode_latents(merged, frames, tokens.origin)
+    raw_motion = pending.result()
     return keep_idle_arms(motion, raw_motion, segments, weight, tok.config.downsample), raw_motion
 
 

@@ -261,9 +261,9 @@ def score_motions(items: Sequence[EvalItem], motions: Sequence[Motion], scorers:
         for seg, text in cut_segments(motion, item.sentence_spans()):
             segments.append(seg)
             texts.append(text)
-    beat = [beat_align(m, it.audio_beat_times(), sigma) for it, m in zip(items, motions,
-                                                                          strict=True)]
-    beat = [b for b in beat if np.isfinite(b)]
+    per_item_beat = [beat_align(m, it.audio_beat_times(), sigma)
+                     for it, m in zip(items, motions, strict=True)]
+    beat = [b for b in per_item_beat if np.isfinite(b)]
     kin = [kinematic_stats(m) for m in motions]
     out: dict[str, Any] = {
         "segments": len(segments),
@@ -275,7 +275,7 @@ def score_motions(items: Sequence[EvalItem], motions: Sequence[Motion], scorers:
     }
     if gestures is not None:
         out["gestures_per_item"] = float(np.mean(gestures))
-    out["motion_statistics"] = mean_motion_statistics(items, motions)
+    out["motion_statistics"] = mean_motion_statistics(motions, per_item_beat)
     if scorers.fgd_encoder is not None and real_segments and len(segments) >= 2:
         real = scorers.fgd_encoder.embed(real_segments)
         gen = scorers.fgd_encoder.embed(segments)
@@ -287,13 +287,14 @@ def score_motions(items: Sequence[EvalItem], motions: Sequence[Motion], scorers:
     return out
 
 
-def mean_motion_statistics(items: Sequence[EvalItem], motions: Sequence[Motion]
+def mean_motion_statistics(motions: Sequence[Motion], beat_align_per_motion: Sequence[float]
                            ) -> dict[str, float]:
-    """:mod:`semgest.eval.motion_stats` of each motion, averaged over the items."""
+    """:mod:`semgest.eval.motion_stats` of each motion, averaged over the items; BeatAlign
+    is the one already computed for the table (same beats, the report's sigma)."""
     from semgest.eval.motion_stats import motion_statistics
 
-    stats = [motion_statistics(m, it.audio_beat_times()) for it, m in
-             zip(items, motions, strict=True)]
+    stats = [{**motion_statistics(m), "beat_align": b}
+             for m, b in zip(motions, beat_align_per_motion, strict=True)]
     return {name: float(np.nanmean([s[name] for s in stats])) for name in stats[0]}
 
 

@@ -279,6 +279,7 @@ def _train_retriever(args: argparse.Namespace) -> None:
 
 
 def _train_generator(args: argparse.Namespace) -> None:
+    from semgest.generator.finetune import finetune_generator
     from semgest.generator.train import train_generator
 
     if args.finetune_semantic:
@@ -286,12 +287,11 @@ def _train_generator(args: argparse.Namespace) -> None:
             raise SemgestError("--finetune-semantic needs --init-from BASE_GENERATOR_DIR")
         options = {"plain_mix": args.plain_mix, "keep_weight": args.keep_weight,
                    "max_sentences": args.max_sentences}
-        out = train_generator(None, args.tokenizer, args.output, resume=args.resume,
-                              max_minutes=args.max_minutes, seed=args.seed,
-                              finetune_semantic=True, library=args.library,
-                              init_from=args.init_from,
-                              finetune_options={k: v for k, v in options.items()
-                                                if v is not None})
+        out = finetune_generator(args.init_from, args.output, tokenizer=args.tokenizer,
+                                 library=args.library, resume=args.resume,
+                                 max_minutes=args.max_minutes, seed=args.seed,
+                                 max_steps=args.max_steps,
+                                 **{k: v for k, v in options.items() if v is not None})
     elif args.data is None or args.tokenizer is None:
         raise SemgestError("semgest train generator needs --data and --tokenizer "
                            "(or --finetune-semantic --init-from DIR)")
@@ -315,8 +315,9 @@ def _train_encoder(args: argparse.Namespace) -> None:
         from semgest.eval.fgd import train_fgd_encoder as train
     else:
         from semgest.eval.semantic import train_sc_encoder as train
-    out = train(args.data, args.output, args.preset, max_minutes=args.max_minutes,
-                max_steps=args.max_steps, max_clips=args.max_clips, seed=args.seed)
+    out = train(args.data, args.output, args.preset, resume=args.resume,
+                max_minutes=args.max_minutes, max_steps=args.max_steps,
+                max_clips=args.max_clips, seed=args.seed)
     print(f"wrote {out}")
 
 
@@ -464,6 +465,8 @@ def _add_training_commands(sub) -> None:
                          help="folder for the trained encoder")
         enc.add_argument("--preset", choices=["tiny", "demo"], default="demo",
                          help="model size: tiny (tests) or demo (shipped)")
+        enc.add_argument("--resume", action="store_true",
+                         help="continue from the last checkpoint in --output")
         enc.add_argument("--max-minutes", type=float, help="stop after this many minutes")
         enc.add_argument("--max-steps", type=int, help="stop after this many optimiser steps")
         enc.add_argument("--max-clips", type=int, help="use at most this many clips")

@@ -1,4 +1,5 @@
-"""Training: loss drops, checkpoints without pickles, resume, the token cache, evaluation."""
+"""Generator training: loss drops, its checkpoint files, the best dev model, the token cache,
+evaluation, torchrun (the loop's resume and deadline: tests/training)."""
 
 from __future__ import annotations
 
@@ -60,23 +61,6 @@ def test_checkpoint_is_safetensors_and_json_only(trained):
     assert files == ["audio_stats.json", "config.json", "model.safetensors",
                      "optimizer.safetensors", "trainer.json"]
     assert json.loads((trained / "checkpoint" / "trainer.json").read_text())["step"] == 60
-
-
-def test_resume_continues_the_step_counter(tmp_path, tokenizer_dir):
-    train_generator(DATA, tokenizer_dir, tmp_path, "tiny", max_steps=10, progress=False)
-    train_generator(DATA, tokenizer_dir, tmp_path, "tiny", max_steps=16, resume=True,
-                    progress=False)
-    steps = [r["step"] for r in log(tmp_path)]
-    assert steps == [2, 4, 6, 8, 10, 12, 14, 16]
-    trainer = json.loads((tmp_path / "checkpoint" / "trainer.json").read_text())
-    assert trainer["step"] == 16
-
-
-def test_max_minutes_stops_with_a_checkpoint(tmp_path, tokenizer_dir):
-    train_generator(DATA, tokenizer_dir, tmp_path, "tiny", max_steps=10_000, max_minutes=0.02,
-                    progress=False)
-    step = json.loads((tmp_path / "checkpoint" / "trainer.json").read_text())["step"]
-    assert 0 < step < 10_000
 
 
 def test_pairs_are_cached_per_tokenizer(tmp_path, tokenizer_dir):

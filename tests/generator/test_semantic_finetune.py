@@ -21,6 +21,7 @@ from semgest.generator.finetune import (
     REPORT_FILE,
     Sentence,
     SpeechCache,
+    finetune_generator,
     prepare_finetune,
     resolve_tokenizer,
     rhythmic_codes,
@@ -156,10 +157,9 @@ def test_finetuning_lowers_the_merge_loss_and_reports_plain_loss(tmp_path, base_
                                                                  token_cache):
     base = GestureGenerator.from_pretrained(base_dir)
     speech = speech_cache(tmp_path / "tts", base.config.token_rate)
-    train_generator(None, None, tmp_path / "ft", finetune_semantic=True, init_from=base_dir,
-                    max_steps=40, progress=False,
-                    finetune_options={"sentences": SENTENCES, "speech": speech,
-                                      "learning_rate": 3e-3})  # the tiny base barely trained
+    # a high learning rate: the tiny base barely trained
+    finetune_generator(base_dir, tmp_path / "ft", max_steps=40, progress=False,
+                       sentences=SENTENCES, speech=speech, learning_rate=3e-3)
     report = json.loads((tmp_path / "ft" / REPORT_FILE).read_text())
     losses = report["losses"]
     assert losses["merge_train"]["after"] < 0.9 * losses["merge_train"]["before"]
@@ -202,7 +202,7 @@ def test_a_foreign_tokenizer_is_refused(tmp_path, base_dir):
 
 def test_needs_a_base_generator(tmp_path):
     with pytest.raises(SemgestError, match="base generator"):
-        train_generator(None, None, tmp_path, finetune_semantic=True)
+        finetune_generator(None, tmp_path)
 
 
 def test_plain_mix_adds_whole_plain_windows_to_each_batch(setup, base_dir):
@@ -303,11 +303,9 @@ def test_keep_weight_holds_the_base_predictions_around_the_strokes(tmp_path, lon
     drift = {}
     for keep in (0.0, 8.0):
         out = tmp_path / f"keep{keep:g}"
-        train_generator(None, None, out, finetune_semantic=True, init_from=long_window_base,
-                        max_steps=30, progress=False,
-                        finetune_options={"sentences": SENTENCES, "speech": speech,
-                                          "learning_rate": 3e-3, "plain_mix": 0.0,
-                                          "keep_weight": keep})
+        finetune_generator(long_window_base, out, max_steps=30, progress=False,
+                           sentences=SENTENCES, speech=speech, learning_rate=3e-3,
+                           plain_mix=0.0, keep_weight=keep)
         tuned = GestureGenerator.from_pretrained(out).model.eval()
         ft = prepare_finetune(long_window_base, None, None, out, sentences=SENTENCES,
                               speech=speech, progress=False, plain_mix=0.0)
@@ -325,17 +323,23 @@ def test_keep_weight_holds_the_base_predictions_around_the_strokes(tmp_path, lon
 
 def test_cli_passes_the_finetune_weights(tmp_path, monkeypatch):
     from semgest import cli
-    from semgest.generator import train
+    from semgest.generator import finetune
 
     seen = {}
-    monkeypatch.setattr(train, "train_generator",
-                        lambda *a, **kw: seen.update(kw) or tmp_path)
+
+    def fake(init_from, out_dir, **kw):
+        seen.clear()
+        seen.update(kw, init_from=init_from)
+        return tmp_path
+
+    monkeypatch.setattr(finetune, "finetune_generator", fake)
     assert cli.main(["train", "generator", "--finetune-semantic", "--init-from", "base",
                      "-o", str(tmp_path), "--keep-weight", "2.5", "--plain-mix", "0"]) == 0
-    assert seen["finetune_options"] == {"keep_weight": 2.5, "plain_mix": 0.0}
+    assert seen["keep_weight"] == 2.5 and seen["plain_mix"] == 0.0
+    assert str(seen["init_from"]) == "base"
     assert cli.main(["train", "generator", "--finetune-semantic", "--init-from", "base",
                      "-o", str(tmp_path)]) == 0
-    assert seen["finetune_options"] == {}  # the defaults of prepare_finetune
+    assert "keep_weight" not in seen and "plain_mix" not in seen  # prepare_finetune's defaults
 
 
 @pytest.mark.parametrize("option", [{"keep_weight": -1.0}, {"keep_weight": float("nan")},

@@ -19,8 +19,6 @@ systems scored with the same encoder folder.
 from __future__ import annotations
 
 import json
-import math
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,7 +29,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from semgest.config_io import DictConfig, preset_with_overrides
+from semgest.config_io import DictConfig
 from semgest.errors import SemgestError
 from semgest.eval.data import iter_clips, resampled
 from semgest.eval.encoder import MotionEncoder, encoder_input
@@ -39,9 +37,21 @@ from semgest.io_utils import atomic_path, write_text_atomic
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.motion import Motion
 from semgest.motion.skeleton import Skeleton
+from semgest.training import (
+    LOG_FILE,
+    BaseTrainConfig,
+    TrainState,
+    TrainTask,
+    WindowSampler,
+    append_jsonl,
+    read_checkpoint_config,
+    resolve_preset,
+    run_training,
+    split_clips,
+    with_overrides,
+)
 
 FORMAT = "semgest.fgd_encoder.v1"
-LOG_FILE = "train_log.jsonl"
 CACHE_FILE = "features_cache.safetensors"
 
 
@@ -61,9 +71,7 @@ class FGDConfig(DictConfig):
 
 
 @dataclass(frozen=True)
-class FGDTrainConfig(DictConfig):
-    STRICT = False
-
+class FGDTrainConfig(BaseTrainConfig):
     window_seconds: float = 2.0
     batch_size: int = 32
     max_steps: int = 4000
@@ -99,7 +107,7 @@ PRESETS: dict[str, FGDPreset] = {
 
 def get_preset(name: str, **train: Any) -> FGDPreset:
     """A preset with training overrides (``None`` values are ignored)."""
-    return preset_with_overrides(PRESETS, name, "FGD", **train)
+    return resolve_preset(PRESETS, name, "FGD", **train)
 
 
 # -- the network ---------------------------------------------------------------------------
@@ -238,89 +246,82 @@ def dev_loss(model: MotionAutoencoder, clips: list[np.ndarray], w_velocity: floa
     return float(np.mean(losses)) if losses else float("nan")
 
 
+class FGDTask(TrainTask):
+    """The autoencoder's reconstruction loss on random windows; dev loss on held-out clips."""
+
+    name = "fgd-encoder"
+
+    def __init__(self, spec: str, preset: str, run: FGDPreset, max_steps: int | None = None):
+        self.spec, self.preset, self.run, self.max_steps = spec, preset, run, max_steps
+
+    def configure(self, checkpoint: Path | None) -> None:
+        if checkpoint is not None:  # the settings of the run being continued win
+            saved = read_checkpoint_config(checkpoint)
+            try:
+                self.run = FGDPreset(FGDConfig.from_dict(saved["config"]), with_overrides(
+                    FGDTrainConfig.from_dict(saved["train"]), max_steps=self.max_steps))
+            except (KeyError, TypeError, ValueError) as exc:
+                raise SemgestError(f"bad checkpoint config ({exc})", checkpoint) from None
+        self.config = self.run.train
+
+    def build(self, checkpoint: Path | None) -> None:
+        cfg, tcfg = self.run.model, self.run.train
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        clips, skeleton = load_training_features(self.spec, cfg.fps, tcfg.max_clips,
+                                                 self.out_dir / CACHE_FILE)
+        split = split_clips(list(clips), tcfg.dev_clips, tcfg.seed)
+        stats = FeatureStats.fit([clips[n] for n in split["train"]])
+        self.encoder = FGDEncoder(cfg, skeleton, stats)
+        self.model = self.encoder.model
+        if checkpoint is not None:
+            self.model.load_state_dict(FGDEncoder.from_pretrained(checkpoint).model.state_dict())
+        norm = {n: encoder_input(stats, f) for n, f in clips.items()}
+        self.sampler = WindowSampler([norm[n] for n in split["train"]],
+                                     round(tcfg.window_seconds * cfg.fps), tcfg.seed, self.rank)
+        self.dev = [norm[n] for n in split["dev"]]
+        self.extra = {"data": self.spec, "preset": self.preset, "train": tcfg.to_dict(),
+                      "split": {"train": len(split["train"]), "dev": split["dev"]}}
+
+    def batch(self, step: int) -> torch.Tensor:
+        windows = self.sampler.batch(self.config.batch_size, step)
+        return torch.from_numpy(pad_to_stride_batch(windows, self.model.stride))
+
+    def loss(self, batch: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+        return reconstruction_loss(batch, self.net(batch), self.config.w_velocity), {}
+
+    def evaluate(self, state: TrainState) -> dict[str, Any] | None:
+        every = self.config.log_every * 5
+        if state.step % every and state.step != self.config.max_steps:
+            return None
+        return {"dev_loss": round(dev_loss(self.model, self.dev, self.config.w_velocity), 6)}
+
+    def save_model(self, folder: Path, state: TrainState) -> None:
+        self.encoder.save_pretrained(folder, {**self.extra, "step": state.step})
+
+    def export(self, out_dir: Path, state: TrainState) -> None:
+        final_dev = dev_loss(self.model, self.dev, self.config.w_velocity)
+        self.model.eval()
+        append_jsonl(out_dir / LOG_FILE, {"step": state.step,
+                                          "elapsed_seconds": round(state.elapsed_seconds, 2),
+                                          "final_dev_loss": round(final_dev, 6)})
+        self.encoder.save_pretrained(out_dir, {**self.extra, "step": state.step,
+                                               "dev_loss": final_dev})
+
+
 def train_fgd_encoder(spec: str, out_dir: str | Path, preset: str = "demo", *,
                       max_minutes: float | None = None, max_steps: int | None = None,
                       max_clips: int | None = None, seed: int | None = None,
-                      progress: bool = True) -> Path:
+                      resume: bool = False, progress: bool = True) -> Path:
     """Train the FGD motion autoencoder on ``spec`` (e.g. ``library,seg:../shared/data/seg``)
     into ``out_dir``; returns ``out_dir`` (a loadable :class:`FGDEncoder` folder).
 
     Random ``window_seconds`` windows of the training clips; held-out clips (by a seeded
-    split) give the dev loss in ``train_log.jsonl``. Checkpoints (the model folder itself)
-    every ``checkpoint_every`` steps; ``max_minutes`` stops early with a final save.
+    split) give the dev loss in ``train_log.jsonl``. Checkpoints and ``resume`` as in
+    :func:`semgest.training.run_training`; ``max_minutes`` stops early with a final save.
     """
-    from tqdm import tqdm
-
-    from semgest.tokenizer.train import (
-        WindowSampler,
-        append_jsonl,
-        learning_rate,
-        split_clips,
-        time_fraction,
-    )
-
-    out_dir = Path(out_dir)
     run = get_preset(preset, max_steps=max_steps, max_clips=max_clips, seed=seed)
-    cfg, tcfg = run.model, run.train
-    torch.set_num_threads(tcfg.threads)
-    torch.manual_seed(tcfg.seed)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    clips, skeleton = load_training_features(spec, cfg.fps, tcfg.max_clips, out_dir / CACHE_FILE)
-    split = split_clips(list(clips), tcfg.dev_clips, tcfg.seed)
-    stats = FeatureStats.fit([clips[n] for n in split["train"]])
-    encoder = FGDEncoder(cfg, skeleton, stats)
-    model = encoder.model
-    norm = {n: encoder_input(stats, f) for n, f in clips.items()}
-    sampler = WindowSampler([norm[n] for n in split["train"]],
-                            round(tcfg.window_seconds * cfg.fps), tcfg.seed)
-    dev = [norm[n] for n in split["dev"]]
-    opt = torch.optim.AdamW(model.parameters(), lr=tcfg.learning_rate,
-                            weight_decay=tcfg.weight_decay)
-    log_path = out_dir / LOG_FILE
-    log_path.unlink(missing_ok=True)
-    extra = {"data": spec, "preset": preset, "train": tcfg.to_dict(),
-             "split": {"train": len(split["train"]), "dev": split["dev"]}}
-    start = time.monotonic()
-    deadline = start + 60 * max_minutes if max_minutes else math.inf
-    model.train()
-    bar = tqdm(total=tcfg.max_steps, desc="fgd-encoder", unit="step", disable=not progress,
-               mininterval=2.0)
-    step = 0
-    while step < tcfg.max_steps:
-        used = time_fraction(start, deadline)
-        if used >= 1.0:
-            break
-        lr = learning_rate(step, tcfg, used)
-        for group in opt.param_groups:
-            group["lr"] = lr
-        x = torch.from_numpy(pad_to_stride_batch(sampler.batch(tcfg.batch_size, step),
-                                                 model.stride))
-        loss = reconstruction_loss(x, model(x), tcfg.w_velocity)
-        opt.zero_grad(set_to_none=True)
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), tcfg.grad_clip)
-        opt.step()
-        step += 1
-        bar.update(1)
-        if step % tcfg.log_every == 0 or step == tcfg.max_steps:
-            record = {"step": step, "seconds": round(time.monotonic() - start, 2), "lr": lr,
-                      "loss": round(float(loss.detach()), 6)}
-            if step % (tcfg.log_every * 5) == 0 or step == tcfg.max_steps:
-                record["dev_loss"] = round(dev_loss(model, dev, tcfg.w_velocity), 6)
-            append_jsonl(log_path, record)
-            bar.set_postfix(loss=f"{record['loss']:.4f}")
-        if step % tcfg.checkpoint_every == 0:
-            model.eval()
-            encoder.save_pretrained(out_dir, {**extra, "step": step})
-            model.train()
-    bar.close()
-    model.eval()
-    final_dev = dev_loss(model, dev, tcfg.w_velocity)
-    model.eval()
-    append_jsonl(log_path, {"step": step, "seconds": round(time.monotonic() - start, 2),
-                            "final_dev_loss": round(final_dev, 6)})
-    encoder.save_pretrained(out_dir, {**extra, "step": step, "dev_loss": final_dev})
-    return out_dir
+    return run_training(FGDTask(spec, preset, run, max_steps), out_dir, resume=resume,
+                        max_minutes=max_minutes, progress=progress)
 
 
 def pad_to_stride_batch(x: np.ndarray, stride: int) -> np.ndarray:

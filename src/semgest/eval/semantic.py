@@ -35,7 +35,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,7 +45,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from semgest.config_io import DictConfig, preset_with_overrides
+from semgest.config_io import DictConfig
 from semgest.errors import SemgestError
 from semgest.eval.data import (
     crop_or_hold,
@@ -58,9 +57,19 @@ from semgest.eval.encoder import MotionEncoder, encoder_input
 from semgest.io_utils import write_text_atomic
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.motion import Motion
+from semgest.motion.skeletons import default_skeleton
+from semgest.training import (
+    BaseTrainConfig,
+    TrainState,
+    TrainTask,
+    read_checkpoint_config,
+    resolve_preset,
+    run_training,
+    with_overrides,
+)
 
 FORMAT = "semgest.sc_encoder.v1"
-LOG_FILE = "train_log.jsonl"
+REPORT_FILE = "sc_report.json"
 TEXT_DIM = 384
 
 
@@ -83,9 +92,7 @@ class SCConfig(DictConfig):
 
 
 @dataclass(frozen=True)
-class SCTrainConfig(DictConfig):
-    STRICT = False
-
+class SCTrainConfig(BaseTrainConfig):
     batch_size: int = 48  # distinct gestures per batch
     max_steps: int = 3000
     learning_rate: float = 1e-3
@@ -123,7 +130,7 @@ PRESETS: dict[str, SCPreset] = {
 
 def get_preset(name: str, **train: Any) -> SCPreset:
     """A preset with training overrides (``None`` values are ignored)."""
-    return preset_with_overrides(PRESETS, name, "SC", **train)
+    return resolve_preset(PRESETS, name, "SC", **train)
 
 
 # -- the network ---------------------------------------------------------------------------
@@ -461,91 +468,100 @@ def _pair_summary(matched: np.ndarray, mismatched: np.ndarray) -> dict[str, floa
 DEFAULT_SC_DATA = "library"
 
 
+class SCTask(TrainTask):
+    """InfoNCE between stroke windows and frozen text embeddings; the report at the end."""
+
+    name = "sc-encoder"
+
+    def __init__(self, spec: str, preset: str, run: SCPreset, max_steps: int | None = None):
+        self.spec, self.preset, self.run, self.max_steps = spec, preset, run, max_steps
+
+    def configure(self, checkpoint: Path | None) -> None:
+        if checkpoint is not None:  # the settings of the run being continued win
+            saved = read_checkpoint_config(checkpoint)
+            try:
+                self.run = SCPreset(SCConfig.from_dict(saved["config"]), with_overrides(
+                    SCTrainConfig.from_dict(saved["train"]), max_steps=self.max_steps))
+            except (KeyError, TypeError, ValueError) as exc:
+                raise SemgestError(f"bad checkpoint config ({exc})", checkpoint) from None
+        self.config = self.run.train
+
+    def build(self, checkpoint: Path | None) -> None:
+        cfg, tcfg = self.run.model, self.run.train
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.clips, self.texts = load_sc_data(self.spec, cfg, tcfg.max_clips)
+        clips = self.clips
+        self.split = split = split_sc_data(clips, tcfg.heldout_gesture_ratio, tcfg.seed)
+        stats = FeatureStats.fit([f for i in split["train"]
+                                  for f in (clips[i].feats, clips[i].mirrored) if f is not None])
+        self.scorer = SemanticScorer(cfg, default_skeleton(), stats)
+        self.model = self.scorer.model
+        if checkpoint is not None:
+            trained = SemanticScorer.from_pretrained(checkpoint)
+            self.model.load_state_dict(trained.model.state_dict())
+        self.sampler = PairSampler(clips, split["train"], self._text_vectors(), cfg, tcfg,
+                                   stats)
+        self.extra = {"data": self.spec, "preset": self.preset, "train": tcfg.to_dict(),
+                      "split": {name: sorted({clips[i].name for i in idx})
+                                for name, idx in split.items()}}
+
+    def _text_vectors(self) -> dict[str, np.ndarray]:
+        """The training gestures' text embeddings, embedded in one batch."""
+        gestures = sorted({self.clips[i].gesture for i in self.split["train"]})
+        vecs = embed_text([t for g in gestures for t in self.texts[g].train])
+        out, k = {}, 0
+        for g in gestures:
+            out[g] = vecs[k:k + len(self.texts[g].train)]
+            k += len(self.texts[g].train)
+        return out
+
+    def batch(self, step: int) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.sampler.batch(step)
+
+    def loss(self, batch: tuple[torch.Tensor, torch.Tensor]
+             ) -> tuple[torch.Tensor, dict[str, Any]]:
+        x, t = batch
+        loss = info_nce(self.net(x), t, self.model.log_scale)
+        return loss, {"scale": round(float(self.model.log_scale.detach().exp()), 3)}
+
+    def progress(self, record: dict[str, Any]) -> dict[str, str]:
+        return {"loss": f"{record['loss']:.3f}"}
+
+    def save_model(self, folder: Path, state: TrainState) -> None:
+        self.scorer.save_pretrained(folder, {**self.extra, "step": state.step})
+
+    def export(self, out_dir: Path, state: TrainState) -> None:
+        report = self.report(state.step)
+        write_text_atomic(out_dir / REPORT_FILE, json.dumps(report, indent=1) + "\n")
+        self.scorer.save_pretrained(out_dir, {
+            **self.extra, "step": state.step,
+            "report": {k: v for k, v in report.items() if k != "train"}})
+
+    def report(self, step: int) -> dict[str, Any]:
+        """Matched vs. mismatched SC per split (and per data source, with several)."""
+        clips, texts, seed = self.clips, self.texts, self.config.seed
+        report: dict[str, Any] = {"step": step}
+        sources = sorted({c.source for c in clips})
+        for name, idx in self.split.items():
+            report[name] = matched_vs_mismatched(self.scorer, clips, idx, texts, seed)
+            if len(sources) > 1:
+                report[name]["by_source"] = {
+                    src: matched_vs_mismatched(self.scorer, clips,
+                                               [i for i in idx if clips[i].source == src],
+                                               texts, seed) for src in sources}
+        return report
+
+
 def train_sc_encoder(spec: str, out_dir: str | Path, preset: str = "demo", *,
                      max_minutes: float | None = None, max_steps: int | None = None,
                      max_clips: int | None = None, seed: int | None = None,
-                     progress: bool = True) -> Path:
+                     resume: bool = False, progress: bool = True) -> Path:
     """Train the SC motion encoder on ``spec`` (``library`` = the default library, e.g.
     ``library,seg:../shared/data/seg``) against frozen MiniLM text embeddings into ``out_dir``.
 
     Writes the encoder folder, ``train_log.jsonl`` and ``sc_report.json`` (matched vs.
     mismatched SC on held-out clips and held-out gestures); returns ``out_dir``.
     """
-    from tqdm import tqdm
-
-    from semgest.tokenizer.train import append_jsonl, learning_rate, time_fraction
-
-    out_dir = Path(out_dir)
     run = get_preset(preset, max_steps=max_steps, max_clips=max_clips, seed=seed)
-    cfg, tcfg = run.model, run.train
-    torch.set_num_threads(tcfg.threads)
-    torch.manual_seed(tcfg.seed)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    clips, texts = load_sc_data(spec, cfg, tcfg.max_clips)
-    split = split_sc_data(clips, tcfg.heldout_gesture_ratio, tcfg.seed)
-    stats = FeatureStats.fit([f for i in split["train"]
-                              for f in (clips[i].feats, clips[i].mirrored) if f is not None])
-    from semgest.motion.skeletons import default_skeleton
-
-    scorer = SemanticScorer(cfg, default_skeleton(), stats)
-    train_gestures = sorted({clips[i].gesture for i in split["train"]})
-    all_train_texts = [t for g in train_gestures for t in texts[g].train]
-    vecs = embed_text(all_train_texts)
-    text_vectors, k = {}, 0
-    for g in train_gestures:
-        text_vectors[g] = vecs[k:k + len(texts[g].train)]
-        k += len(texts[g].train)
-    sampler = PairSampler(clips, split["train"], text_vectors, cfg, tcfg, stats)
-    model = scorer.model
-    opt = torch.optim.AdamW(model.parameters(), lr=tcfg.learning_rate,
-                            weight_decay=tcfg.weight_decay)
-    log_path = out_dir / LOG_FILE
-    log_path.unlink(missing_ok=True)
-    extra = {"data": spec, "preset": preset, "train": tcfg.to_dict(),
-             "split": {name: sorted({clips[i].name for i in idx}) for name, idx in split.items()}}
-    start = time.monotonic()
-    deadline = start + 60 * max_minutes if max_minutes else math.inf
-    model.train()
-    bar = tqdm(total=tcfg.max_steps, desc="sc-encoder", unit="step", disable=not progress,
-               mininterval=2.0)
-    step = 0
-    while step < tcfg.max_steps:
-        used = time_fraction(start, deadline)
-        if used >= 1.0:
-            break
-        lr = learning_rate(step, tcfg, used)
-        for group in opt.param_groups:
-            group["lr"] = lr
-        x, t = sampler.batch(step)
-        loss = info_nce(model(x), t, model.log_scale)
-        opt.zero_grad(set_to_none=True)
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), tcfg.grad_clip)
-        opt.step()
-        step += 1
-        bar.update(1)
-        if step % tcfg.log_every == 0 or step == tcfg.max_steps:
-            record = {"step": step, "seconds": round(time.monotonic() - start, 2), "lr": lr,
-                      "loss": round(float(loss.detach()), 5),
-                      "scale": round(float(model.log_scale.detach().exp()), 3)}
-            append_jsonl(log_path, record)
-            bar.set_postfix(loss=f"{record['loss']:.3f}")
-        if step % tcfg.checkpoint_every == 0:
-            model.eval()
-            scorer.save_pretrained(out_dir, {**extra, "step": step})
-            model.train()
-    bar.close()
-    model.eval()
-    report: dict[str, Any] = {"step": step}
-    sources = sorted({c.source for c in clips})
-    for name, idx in split.items():
-        report[name] = matched_vs_mismatched(scorer, clips, idx, texts, tcfg.seed)
-        if len(sources) > 1:
-            report[name]["by_source"] = {
-                src: matched_vs_mismatched(scorer, clips, [i for i in idx
-                                                          if clips[i].source == src],
-                                           texts, tcfg.seed) for src in sources}
-    write_text_atomic(out_dir / "sc_report.json", json.dumps(report, indent=1) + "\n")
-    scorer.save_pretrained(out_dir, {**extra, "step": step,
-                                     "report": {k: v for k, v in report.items() if k != "train"}})
-    return out_dir
+    return run_training(SCTask(spec, preset, run, max_steps), out_dir, resume=resume,
+                        max_minutes=max_minutes, progress=progress)

@@ -6,8 +6,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from semgest.audio.features import FEATURE_DIM
-from semgest.config_io import DictConfig, preset_with_overrides
+from semgest.config_io import DictConfig
 from semgest.errors import SemgestError
+from semgest.training.config import BaseTrainConfig, resolve_preset
 
 
 @dataclass(frozen=True)
@@ -52,9 +53,7 @@ class GeneratorConfig(DictConfig):
 
 
 @dataclass(frozen=True)
-class GeneratorTrainConfig(DictConfig):
-    STRICT = False  # old checkpoints resume with newer code
-
+class GeneratorTrainConfig(BaseTrainConfig):
     clip_seconds: float = 4.0  # paired training clips (Sec. 7.1: 4 s)
     batch_size: int = 32
     max_steps: int = 20000
@@ -73,8 +72,6 @@ class GeneratorTrainConfig(DictConfig):
     # last step: teacher-forced loss does not see stroke timing (on the small old demo
     # corpus its minimum came long before the model timed its strokes; issue 7's note).
     eval_every: int = 250
-    seed: int = 0
-    threads: int = 1  # see semgest.tokenizer.config.TrainConfig.threads
 
 
 @dataclass(frozen=True)
@@ -105,4 +102,4 @@ PRESETS: dict[str, GeneratorPreset] = {
 
 def get_preset(name: str, **train: Any) -> GeneratorPreset:
     """A preset with training overrides (``None`` values are ignored)."""
-    return preset_with_overrides(PRESETS, name, "generator", **train)
+    return resolve_preset(PRESETS, name, "generator", **train)

@@ -19,8 +19,9 @@ corpus's *train* split, optionally with the library's example sentences):
    ``valid`` mask.
 
 Training continues from the base weights, with the base's audio normalisation (never
-refitted), at a tenth of the base's learning rate, in the ordinary loop of
-:func:`semgest.generator.train.train_generator` (``finetune_semantic=True``). Its windows
+refitted), at a tenth of the base's learning rate: :class:`SemanticFinetuneTask`, the
+generator's task in the loop of :mod:`semgest.training`, run by :func:`finetune_generator`
+(``semgest train generator --finetune-semantic``). Its windows
 each hold a whole merge interval (:class:`StrokeWindowSampler`); with ``plain_mix`` (default
 1/8, :data:`PLAIN_MIX`; 0 is the paper's merge-intervals-only loss) that share of every
 batch are windows of the base's own plain training clips, with all steps counted, which
@@ -70,7 +71,9 @@ from semgest.generator.config import GeneratorTrainConfig
 from semgest.generator.generator import GestureGenerator, tokens_to_codes
 from semgest.generator.train import (
     CACHE_DIR,
+    GeneratorTask,
     TokenPair,
+    check_pairs,
     context_mask,
     is_target,
     load_pairs,
@@ -78,9 +81,10 @@ from semgest.generator.train import (
     pairs_cache_file,
     read_cached_pairs,
     split_rows,
+    tokenizer_hash,
 )
 from semgest.io_utils import atomic_path, write_text_atomic
-from semgest.tokenizer.train import WindowSampler
+from semgest.training import TrainState, WindowSampler, run_training, split_clips
 
 REPORT_FILE = "finetune_report.json"
 TTS_DIR = "tts"
@@ -471,7 +475,6 @@ def resolve_tokenizer(base_dir: Path, base: GestureGenerator, tokenizer: str | P
                       ) -> Path:
     """The tokenizer the base was trained for: ``tokenizer`` if given (it must be that
     one), else the copy saved in the base folder."""
-    from semgest.generator.train import tokenizer_hash
     from semgest.library.tokens import tokenizer_fingerprint
     from semgest.tokenizer import GestureTokenizer
 
@@ -504,7 +507,6 @@ def prepare_finetune(init_from: str | Path, tokenizer: str | Path | None, librar
 
     ``library``: a :class:`Library` or its path (None: the default); ``sentences`` and
     ``speech`` replace the corpus and the TTS (tests)."""
-    from semgest.generator.train import split_clips
     from semgest.library import load_library
     from semgest.library.tokens import TokenLibrary
     from semgest.tokenizer import GestureTokenizer
@@ -553,6 +555,73 @@ def prepare_finetune(init_from: str | Path, tokenizer: str | Path | None, librar
     }
     return FinetuneSetup(base, base_dir, tok_dir, tcfg, built, split, meta, plain_mix,
                          plain_train, keep_weight)
+
+
+# -- the task --------------------------------------------------------------------------------
+class SemanticFinetuneTask(GeneratorTask):
+    """The base generator trained on the semantic pairs' merge intervals (with
+    ``plain_mix`` plain windows and the ``keep_weight`` KL to the base); the report at the
+    end."""
+
+    name = "finetune"
+
+    def __init__(self, init_from: str | Path, tokenizer: str | Path | None, library, *,
+                 seed: int | None = None, max_steps: int | None = None, progress: bool = True,
+                 options: dict[str, Any] | None = None):
+        self.init_from, self.tokenizer, self.library = init_from, tokenizer, library
+        self.seed, self.max_steps, self.show = seed, max_steps, progress
+        self.options = options or {}
+        self.started = time.monotonic()
+
+    def configure(self, checkpoint: Path | None) -> None:
+        self.ft = ft = prepare_finetune(self.init_from, self.tokenizer, self.library,
+                                        self.out_dir, seed=self.seed, max_steps=self.max_steps,
+                                        progress=self.show and self.rank == 0, **self.options)
+        self.tokenizer, self.model_config, self.config = ft.tokenizer_dir, ft.base.config, ft.train
+        if checkpoint is not None:
+            self.resume_settings(checkpoint, ft.meta["tokenizer_hash"])
+
+    def build(self, checkpoint: Path | None) -> None:
+        ft = self.ft
+        check_pairs(ft.pairs.pairs, self.model_config)
+        self.gen = GestureGenerator(self.model_config, audio_stats=ft.base.audio_stats,
+                                    meta=ft.meta)
+        self.gen.model.load_state_dict(ft.base.model.state_dict())
+        self.finish_build(checkpoint, ft.pairs.pairs, ft.split)
+        self.dev_pairs, self.best = [], {}  # the report measures before and after instead
+        self.sampler = ft.sampler(self.rows, self.window, self.config.seed, self.rank)
+
+    def loss(self, batch: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+        loss, logs = super().loss(batch)
+        if self.ft.keep_weight > 0:  # the base's predictions around the strokes
+            loss = loss + self.ft.keep_weight * self.ft.keep_loss(batch, self.logits)
+        return loss, logs
+
+    def on_end(self, out_dir: Path, state: TrainState) -> None:
+        finetune_report(self.ft, self.gen, out_dir, round(time.monotonic() - self.started, 2),
+                        state.step)
+
+
+def finetune_generator(init_from: str | Path | None, out_dir: str | Path, *,
+                       tokenizer: str | Path | None = None, library=None,
+                       resume: bool = False, max_minutes: float | None = None,
+                       seed: int | None = None, max_steps: int | None = None,
+                       progress: bool = True, **options: Any) -> Path:
+    """Fine-tune the generator in ``init_from`` for the semantic gestures of ``library``
+    (paper Sec. 6.2) into ``out_dir``; returns ``out_dir``.
+
+    The network, audio normalisation and training settings come from the base (learning
+    rate / 10); ``tokenizer`` may be None (the base's copy); ``options`` go to
+    :func:`prepare_finetune` (``plain_mix``, ``keep_weight``, ``max_sentences``, ...). The
+    run folder also gets ``finetune_report.json``: losses before/after on plain dev data and
+    on the merge intervals. CLI: ``semgest train generator --finetune-semantic --library L
+    --init-from DIR [--tokenizer DIR] -o OUT``."""
+    if init_from is None:
+        raise SemgestError("semantic fine-tuning needs the base generator (init_from)")
+    task = SemanticFinetuneTask(init_from, tokenizer, library, seed=seed, max_steps=max_steps,
+                                progress=progress, options=options)
+    return run_training(task, out_dir, resume=resume, max_minutes=max_minutes,
+                        progress=progress)
 
 
 # -- the report ----------------------------------------------------------------------------------
@@ -721,5 +790,6 @@ def _plain_beat_align(setup: FinetuneSetup, tuned: GestureGenerator, data: str |
             for name, gen in (("before", setup.base), ("after", tuned))}
 
 
-__all__ = ["REPORT_FILE", "Sentence", "SpeechCache", "build_semantic_pairs", "finetune_report",
+__all__ = ["REPORT_FILE", "SemanticFinetuneTask", "Sentence", "SpeechCache",
+           "build_semantic_pairs", "finetune_generator", "finetune_report",
            "masked_loss", "prepare_finetune", "semantic_pair", "semantic_sentences"]

@@ -9,12 +9,11 @@ in here with :func:`register_pair_reader`); any other spec goes through
 pairs are computed once and cached under ``cache/``, keyed by the tokenizer's content hash,
 the spec and the audio feature version.
 
-Loop. Random windows of ``clip_seconds`` (4 s), AdamW, warm-up + cosine, progress bar with
-the loss, checkpoints of safetensors + JSON (weights, optimizer moments, RNG, step) that
-``resume=True`` continues, and ``max_minutes``. Every ``eval_every`` steps the dev clips'
-loss is logged and the lowest-loss model kept in ``best_dev/``; the run exports its last
-step. Data-parallel under ``torchrun`` (gloo on
-CPU, NCCL on GPUs) like the tokenizer, whose helpers it shares.
+Loop. :class:`GeneratorTask` in the loop of :mod:`semgest.training`: random windows of
+``clip_seconds`` (4 s), AdamW (decay on matrices only), warm-up + cosine, checkpoints,
+resume, ``max_minutes``, data-parallel under ``torchrun``. Every ``eval_every`` steps the
+dev clips' loss is logged and the lowest-loss model kept in ``best_dev/``; the run exports
+its last step. The semantic fine-tune (:mod:`semgest.generator.finetune`) is a subclass.
 """
 
 from __future__ import annotations
@@ -22,7 +21,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,39 +28,40 @@ from typing import Any
 
 import numpy as np
 import torch
-import torch.distributed as dist
 
 from semgest.audio.features import FEATURE_VERSION, AudioFeatureStats
 from semgest.errors import SemgestError
 from semgest.generator.config import (
+    PRESETS,
     GeneratorConfig,
     GeneratorPreset,
     GeneratorTrainConfig,
-    get_preset,
 )
 from semgest.generator.generator import TOKENIZER_DIR, GestureGenerator, tokens_to_codes
-from semgest.generator.model import GeneratorModel, audio_context, cross_entropy
+from semgest.generator.model import audio_context, cross_entropy
 from semgest.io_utils import atomic_path, write_text_atomic
 from semgest.tokenizer import GestureTokenizer
-from semgest.tokenizer.train import (
+from semgest.training import (
+    LOG_FILE,
     TrainState,
+    TrainTask,
     WindowSampler,
-    append_jsonl,
-    find_checkpoint,
-    learning_rate,
     mean_across_ranks,
-    optimizer_from_safetensors,
-    save_checkpoint,
-    setup_distributed,
+    read_checkpoint_config,
+    replace_folder,
+    resolve_preset,
+    run_training,
     split_clips,
-    time_fraction,
+    with_overrides,
 )
+from semgest.training.distributed import barrier
 
-LOG_FILE = "train_log.jsonl"
 BEST_DEV_DIR = "best_dev"  # the model with the lowest dev loss so far
 SPLIT_FILE = "split.json"
 CACHE_DIR = "cache"
 TOKENIZER_FILES = ("config.json", "model.safetensors", "feature_stats.safetensors")
+__all__ = ["BEST_DEV_DIR", "CACHE_DIR", "LOG_FILE", "GeneratorTask", "TokenPair",
+           "load_pairs", "pair_rows", "register_pair_reader", "split_rows", "train_generator"]
 
 
 # -- paired data ---------------------------------------------------------------------------
@@ -212,18 +211,98 @@ def context_mask(batch: torch.Tensor) -> torch.Tensor:
     return (flag > CONTEXT_STEP / 2) & ~is_target(flag)
 
 
-# -- checkpoints ----------------------------------------------------------------------------
-def load_checkpoint(path: Path, opt: torch.optim.Optimizer
-                    ) -> tuple[GestureGenerator, TrainState]:
-    """Inverse of :func:`semgest.tokenizer.train.save_checkpoint` for a generator."""
-    from safetensors.torch import load_file
+# -- the task ------------------------------------------------------------------------------
+class GeneratorTask(TrainTask):
+    """Teacher-forced cross-entropy of the tokens on random windows of paired clips."""
 
-    gen = GestureGenerator.from_pretrained(path)
-    trainer = json.loads((path / "trainer.json").read_text(encoding="utf-8"))
-    tensors = load_file(str(path / "optimizer.safetensors"))
-    torch.set_rng_state(tensors.pop("torch_rng_state"))
-    optimizer_from_safetensors(opt, tensors, trainer["optimizer"])
-    return gen, TrainState(trainer["step"], trainer["elapsed_seconds"])
+    name = "generator"
+    betas = (0.9, 0.95)
+
+    def __init__(self, data: str, tokenizer: str | Path, run: GeneratorPreset,
+                 max_steps: int | None = None):
+        self.data, self.tokenizer, self.run, self.max_steps = data, tokenizer, run, max_steps
+
+    def configure(self, checkpoint: Path | None) -> None:
+        self.model_config = model_config_for(self.run, self.tokenizer)
+        self.config = self.run.train
+        if checkpoint is not None:
+            self.resume_settings(checkpoint, tokenizer_hash(self.tokenizer))
+
+    def resume_settings(self, checkpoint: Path, expected_hash: str | None) -> None:
+        """The settings of the run being continued, which must be on the same tokens."""
+        saved = read_checkpoint_config(checkpoint)
+        if saved.get("tokenizer_hash") != expected_hash:
+            raise SemgestError("the checkpoint was trained on other tokens (its tokenizer "
+                               "differs); start a new run instead of --resume", checkpoint)
+        try:
+            self.model_config = GeneratorConfig.from_dict(saved["config"])
+            self.config = with_overrides(GeneratorTrainConfig.from_dict(saved["train"]),
+                                         max_steps=self.max_steps)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise SemgestError(f"bad checkpoint config ({exc})", checkpoint) from None
+
+    def build(self, checkpoint: Path | None) -> None:
+        cfg, tcfg = self.model_config, self.config
+        pairs = load_ranked_pairs(self.data, self.tokenizer, self.out_dir / CACHE_DIR,
+                                  tcfg.max_clips, self.rank)
+        check_pairs(pairs, cfg)
+        split = split_clips(list(pairs), tcfg.dev_clips, tcfg.seed)
+        stats = AudioFeatureStats.from_features([pairs[n].audio for n in split["train"]],
+                                                cfg.token_rate)
+        meta = {"train": tcfg.to_dict(), "data": self.data, "split": split,
+                "tokenizer_hash": tokenizer_hash(self.tokenizer)}
+        self.gen = GestureGenerator(cfg, audio_stats=stats, meta=meta)
+        self.finish_build(checkpoint, pairs, split)
+        self.dev_pairs = ([pairs[n] for n in split["dev"]] if tcfg.eval_every > 0 else [])
+        self.best = _kept_best(self.out_dir) if checkpoint is not None else {}
+        self.sampler = WindowSampler(self.rows, self.window, tcfg.seed, self.rank)
+
+    def finish_build(self, checkpoint: Path | None, pairs: dict[str, TokenPair],
+                     split: dict[str, list[str]]) -> None:
+        """The checkpoint's weights and audio statistics; the split and the tokenizer copy
+        written; the training rows."""
+        cfg, tcfg = self.model_config, self.config
+        self.model = self.gen.model
+        if checkpoint is not None:
+            loaded = GestureGenerator.from_pretrained(checkpoint)
+            self.model.load_state_dict(loaded.model.state_dict())
+            self.gen.audio_stats = loaded.audio_stats
+        if self.rank == 0:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+            write_text_atomic(self.out_dir / SPLIT_FILE, json.dumps(split, indent=1))
+            tokenizer = GestureTokenizer.from_pretrained(self.tokenizer)
+            tokenizer.save_pretrained(self.out_dir / TOKENIZER_DIR)
+        self.window = min(cfg.block_size, max(2, round(tcfg.clip_seconds * cfg.token_rate)))
+        self.rows = [pair_rows(pairs[n], self.gen.audio_stats, cfg) for n in split["train"]]
+
+    def param_groups(self) -> list[dict[str, Any]]:
+        """Weight decay on matrices only (nanoGPT's rule: no decay on norms, biases)."""
+        params = [p for p in self.model.parameters() if p.requires_grad]
+        return [{"params": [p for p in params if p.dim() >= 2],
+                 "weight_decay": self.config.weight_decay},
+                {"params": [p for p in params if p.dim() < 2], "weight_decay": 0.0}]
+
+    def batch(self, step: int) -> torch.Tensor:
+        return torch.from_numpy(self.sampler.batch(self.config.batch_size, step))
+
+    def loss(self, batch: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+        prev, targets, audio, mask = split_rows(batch, self.model_config.levels)
+        self.logits = self.net(prev, audio, targets)  # kept for a subclass's extra terms
+        return cross_entropy(self.logits, targets, mask), {}
+
+    def evaluate(self, state: TrainState) -> dict[str, Any] | None:
+        if not self.dev_pairs or state.step % self.config.eval_every:
+            return None
+        loss, self.best = _track_dev_loss(self.gen, self.dev_pairs, state, self.best,
+                                          self.out_dir, self.rank)
+        return {"dev_loss": loss}
+
+    def save_model(self, folder: Path, state: TrainState) -> None:
+        self.gen.save_pretrained(folder, {})
+
+    def export(self, out_dir: Path, state: TrainState) -> None:
+        self.gen.save_pretrained(out_dir, {"step": state.step,
+                                           "elapsed_seconds": state.elapsed_seconds})
 
 
 def model_config_for(preset: GeneratorPreset, tokenizer_dir: str | Path) -> GeneratorConfig:
@@ -237,17 +316,6 @@ def model_config_for(preset: GeneratorPreset, tokenizer_dir: str | Path) -> Gene
                    fps=t["fps"], downsample=t["downsample"])
 
 
-def make_optimizer(model: GeneratorModel, tcfg: GeneratorTrainConfig) -> torch.optim.AdamW:
-    """AdamW with weight decay on matrices only (nanoGPT's rule: no decay on norms, biases)."""
-    params = [p for p in model.parameters() if p.requires_grad]
-    decay = [p for p in params if p.dim() >= 2]
-    no_decay = [p for p in params if p.dim() < 2]
-    groups = [{"params": decay, "weight_decay": tcfg.weight_decay},
-              {"params": no_decay, "weight_decay": 0.0}]
-    return torch.optim.AdamW(groups, lr=tcfg.learning_rate, betas=(0.9, 0.95))
-
-
-# -- the loop -------------------------------------------------------------------------------
 def train_generator(
     data: str | None,
     tokenizer: str | Path | None,
@@ -260,171 +328,39 @@ def train_generator(
     max_steps: int | None = None,
     max_clips: int | None = None,
     progress: bool = True,
-    finetune_semantic: bool = False,
-    library: Any = None,
-    init_from: str | Path | None = None,
-    finetune_options: dict[str, Any] | None = None,
 ) -> Path:
     """Train (or with ``resume`` continue) a generator into ``out_dir``; returns ``out_dir``.
 
     CLI: ``semgest train generator --data SPEC --tokenizer DIR --preset P -o DIR [--resume]
     [--max-minutes M]`` maps to ``train_generator(SPEC, DIR, OUT, P, resume=...,
-    max_minutes=M)``.
-
-    ``finetune_semantic=True`` fine-tunes the generator in ``init_from`` for the semantic
-    gestures of ``library`` (paper Sec. 6.2, :mod:`semgest.generator.finetune`): ``data``
-    and ``preset`` are unused, the network, audio normalisation and training settings come
-    from the base (learning rate / 10), ``tokenizer`` may be None (the base's copy), and
-    ``finetune_options`` go to :func:`~semgest.generator.finetune.prepare_finetune`. The
-    run folder also gets ``finetune_report.json``: losses before/after on plain dev data
-    and on the merge intervals. CLI: ``semgest train generator --finetune-semantic
-    --library L --init-from DIR [--tokenizer DIR] -o OUT``.
+    max_minutes=M)``. The semantic fine-tune is
+    :func:`semgest.generator.finetune.finetune_generator`.
     """
-    out_dir = Path(out_dir)
-    rank, world = setup_distributed()
-    started = time.monotonic()
-    ft = None
-    if finetune_semantic:
-        from semgest.generator.finetune import prepare_finetune
-
-        if init_from is None:
-            raise SemgestError("semantic fine-tuning needs the base generator (init_from)")
-        ft = prepare_finetune(init_from, tokenizer, library, out_dir, seed=seed,
-                              max_steps=max_steps, progress=progress and rank == 0,
-                              **(finetune_options or {}))
-        tokenizer, cfg, tcfg = ft.tokenizer_dir, ft.base.config, ft.train
-    else:
-        if data is None or tokenizer is None:
-            raise SemgestError("training a generator needs --data and --tokenizer")
-        run = get_preset(preset, seed=seed, max_steps=max_steps, max_clips=max_clips)
-        cfg = model_config_for(run, tokenizer)
-        tcfg = run.train
-    checkpoint = find_checkpoint(out_dir) if resume else None
-    if checkpoint is not None:  # the settings of the run being continued win
-        saved = json.loads((checkpoint / "config.json").read_text(encoding="utf-8"))
-        expected = ft.meta["tokenizer_hash"] if ft else tokenizer_hash(tokenizer)
-        if saved.get("tokenizer_hash") != expected:
-            raise SemgestError("the checkpoint was trained on other tokens (its tokenizer "
-                               "differs); start a new run instead of --resume", checkpoint)
-        cfg = GeneratorConfig.from_dict(saved["config"])
-        tcfg = GeneratorTrainConfig.from_dict(
-            {**saved["train"], **({"max_steps": max_steps} if max_steps is not None else {})})
-    elif resume and rank == 0:
-        print(f"no checkpoint in {out_dir}; starting a new run")
-    torch.set_num_threads(tcfg.threads)
-    torch.manual_seed(tcfg.seed)
-
-    if ft is not None:  # the base's weights and audio statistics, the semantic pairs
-        pairs, split = ft.pairs.pairs, ft.split
-        _check_pairs(pairs, cfg)
-        stats = ft.base.audio_stats
-        gen = GestureGenerator(cfg, audio_stats=stats, meta=ft.meta)
-        gen.model.load_state_dict(ft.base.model.state_dict())
-    else:
-        pairs = load_ranked_pairs(data, tokenizer, out_dir / CACHE_DIR, tcfg.max_clips, rank)
-        _check_pairs(pairs, cfg)
-        split = split_clips(list(pairs), tcfg.dev_clips, tcfg.seed)
-        stats = AudioFeatureStats.from_features([pairs[n].audio for n in split["train"]],
-                                                cfg.token_rate)
-        meta = {"train": tcfg.to_dict(), "data": data, "split": split,
-                "tokenizer_hash": tokenizer_hash(tokenizer)}
-        gen = GestureGenerator(cfg, audio_stats=stats, meta=meta)
-    model = gen.model
-    opt = make_optimizer(model, tcfg)
-    state = TrainState()
-    if checkpoint is not None:
-        loaded, state = load_checkpoint(checkpoint, opt)
-        model.load_state_dict(loaded.model.state_dict())
-        gen.audio_stats = stats = loaded.audio_stats
-    if rank == 0:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        write_text_atomic(out_dir / SPLIT_FILE, json.dumps(split, indent=1))
-        GestureTokenizer.from_pretrained(tokenizer).save_pretrained(out_dir / TOKENIZER_DIR)
-
-    window = min(cfg.block_size, max(2, round(tcfg.clip_seconds * cfg.token_rate)))
-    rows = [pair_rows(pairs[n], stats, cfg) for n in split["train"]]
-    # Semantic fine-tuning reports its own before/after losses; plain runs track the dev
-    # loss and keep the best model (GeneratorTrainConfig.eval_every).
-    dev_pairs = [pairs[n] for n in split["dev"]] if ft is None and tcfg.eval_every > 0 else []
-    best = _kept_best(out_dir) if checkpoint is not None else {}
-    sampler = (ft.sampler(rows, window, tcfg.seed, rank) if ft is not None  # merge intervals
-               else WindowSampler(rows, window, tcfg.seed, rank))
-    model.train()
-    net: torch.nn.Module = model
-    if world > 1:
-        net = torch.nn.parallel.DistributedDataParallel(model)
-
-    run_start = time.monotonic()
-    deadline = run_start + 60 * max_minutes if max_minutes else math.inf
-    last_ckpt, elapsed_before = run_start, state.elapsed_seconds
-    bar = _progress_bar(tcfg.max_steps, state.step, enabled=progress and rank == 0)
-    while state.step < tcfg.max_steps:
-        time_used = time_fraction(run_start, deadline)  # one decision for all ranks
-        if time_used >= 1.0:
-            break
-        lr = learning_rate(state.step, tcfg, time_used)
-        for group in opt.param_groups:
-            group["lr"] = lr
-        batch = torch.from_numpy(sampler.batch(tcfg.batch_size, state.step))
-        prev, targets, audio, mask = split_rows(batch, cfg.levels)
-        logits = net(prev, audio, targets)
-        loss = cross_entropy(logits, targets, mask)
-        if ft is not None and ft.keep_weight > 0:  # the base's predictions around strokes
-            loss = loss + ft.keep_weight * ft.keep_loss(batch, logits)
-        opt.zero_grad(set_to_none=True)
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), tcfg.grad_clip)
-        opt.step()
-        state.step += 1
-        state.elapsed_seconds = elapsed_before + time.monotonic() - run_start
-
-        if state.step % tcfg.log_every == 0 or state.step == tcfg.max_steps:
-            record = {"step": state.step, "elapsed_seconds": round(state.elapsed_seconds, 2),
-                      "lr": lr, "loss": mean_across_ranks(float(loss.detach()))}
-            if rank == 0:
-                append_jsonl(out_dir / LOG_FILE, record)
-                bar.set_postfix(loss=f"{record['loss']:.4f}")
-        bar.update(1)
-        if dev_pairs and state.step % tcfg.eval_every == 0:
-            best = _track_dev_loss(gen, dev_pairs, state, best, out_dir, rank)
-        due = (state.step % tcfg.checkpoint_every == 0
-               or time.monotonic() - last_ckpt > 60 * tcfg.checkpoint_minutes)
-        if due and rank == 0:
-            save_checkpoint(out_dir, gen, opt, state, {})
-            last_ckpt = time.monotonic()
-    bar.close()
-    if rank == 0:
-        save_checkpoint(out_dir, gen, opt, state, {})
-        gen.save_pretrained(out_dir, {"step": state.step,
-                                      "elapsed_seconds": state.elapsed_seconds})
-        if ft is not None:
-            from semgest.generator.finetune import finetune_report
-
-            model.eval()
-            finetune_report(ft, gen, out_dir, round(time.monotonic() - started, 2),
-                            state.step)
-    if dist.is_initialized():
-        dist.barrier()
-    return out_dir
+    if data is None or tokenizer is None:
+        raise SemgestError("training a generator needs --data and --tokenizer")
+    run = resolve_preset(PRESETS, preset, "generator", seed=seed, max_steps=max_steps,
+                         max_clips=max_clips)
+    task = GeneratorTask(data, tokenizer, run, max_steps=max_steps)
+    return run_training(task, out_dir, resume=resume, max_minutes=max_minutes,
+                        progress=progress)
 
 
 def _track_dev_loss(gen: GestureGenerator, dev_pairs: list[TokenPair], state: TrainState,
-                    best: dict[str, Any], out_dir: Path, rank: int) -> dict[str, Any]:
-    """Log the dev loss (the mean cross-entropy of :func:`token_metrics`, teacher-forced, no
-    dropout); keep the model in ``best_dev/`` when it is the lowest so far."""
+                    best: dict[str, Any], out_dir: Path, rank: int
+                    ) -> tuple[float, dict[str, Any]]:
+    """The dev loss (the mean cross-entropy of :func:`token_metrics`, teacher-forced, no
+    dropout); the model is kept in ``best_dev/`` when it is the lowest so far."""
     from semgest.generator.evaluate import token_metrics  # evaluate imports this module
 
     loss = mean_across_ranks(math.log(token_metrics(gen, dev_pairs)["perplexity_mean"]))
     gen.model.train()
-    if rank == 0:
-        append_jsonl(out_dir / LOG_FILE, {"step": state.step, "dev_loss": loss})
     if not math.isfinite(loss) or loss >= best.get("best_dev_loss", math.inf):
-        return best
+        return loss, best
     best = {"best_dev_loss": loss, "step": state.step,
             "elapsed_seconds": round(state.elapsed_seconds, 2)}
     if rank == 0:
-        gen.save_pretrained(out_dir / BEST_DEV_DIR, best)
-    return best
+        replace_folder(out_dir / BEST_DEV_DIR, lambda folder: gen.save_pretrained(folder, best))
+    return loss, best
 
 
 def _kept_best(out_dir: Path) -> dict[str, Any]:
@@ -432,8 +368,11 @@ def _kept_best(out_dir: Path) -> dict[str, Any]:
     config = out_dir / BEST_DEV_DIR / "config.json"
     if not config.is_file():
         return {}
-    meta = json.loads(config.read_text(encoding="utf-8"))
-    if "best_dev_loss" not in meta:
+    try:
+        meta = json.loads(config.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError):
+        return {}
+    if not isinstance(meta, dict) or "best_dev_loss" not in meta:
         return {}
     return {k: meta[k] for k in ("best_dev_loss", "step", "elapsed_seconds") if k in meta}
 
@@ -443,53 +382,14 @@ def load_ranked_pairs(data: str, tokenizer: str | Path, cache_dir: Path,
     """Rank 0 fills the cache first; the other ranks then read it instead of recomputing."""
     if rank == 0:
         pairs = load_pairs(data, tokenizer, cache_dir, max_clips)
-    if dist.is_initialized():
-        dist.barrier()
+    barrier()
     return pairs if rank == 0 else load_pairs(data, tokenizer, cache_dir, max_clips)
 
 
-def _check_pairs(pairs: dict[str, TokenPair], cfg: GeneratorConfig) -> None:
+def check_pairs(pairs: dict[str, TokenPair], cfg: GeneratorConfig) -> None:
     if not pairs:
         raise SemgestError("the training data has no (audio, tokens) pairs")
     for p in pairs.values():
         if p.codes.shape[0] != cfg.levels or p.audio.shape != (p.codes.shape[1], cfg.audio_dim):
             raise SemgestError(f"pair {p.name!r}: codes {p.codes.shape} and audio "
                                f"{p.audio.shape} do not fit {cfg.levels} levels x L steps")
-
-
-def _progress_bar(total: int, initial: int, enabled: bool):
-    from tqdm import tqdm
-
-    return tqdm(total=total, initial=initial, desc="generator", unit="step",
-                disable=not enabled, mininterval=2.0)
-
-
-def main(argv: list[str] | None = None) -> None:
-    """``python -m semgest.generator.train`` (also under ``torchrun``)."""
-    import argparse
-
-    ap = argparse.ArgumentParser(description="train the gesture generator")
-    ap.add_argument("--data")
-    ap.add_argument("--tokenizer")
-    ap.add_argument("--preset", default="demo")
-    ap.add_argument("-o", "--out", required=True)
-    ap.add_argument("--resume", action="store_true")
-    ap.add_argument("--max-minutes", type=float)
-    ap.add_argument("--max-steps", type=int)
-    ap.add_argument("--max-clips", type=int)
-    ap.add_argument("--seed", type=int)
-    ap.add_argument("--finetune-semantic", action="store_true",
-                    help="fine-tune --init-from for the semantic gestures of --library")
-    ap.add_argument("--init-from", help="the base generator folder (--finetune-semantic)")
-    ap.add_argument("--library", help="gesture library (default: the shipped one)")
-    args = ap.parse_args(argv)
-    if not args.finetune_semantic and (args.data is None or args.tokenizer is None):
-        ap.error("--data and --tokenizer are required (unless --finetune-semantic)")
-    train_generator(args.data, args.tokenizer, args.out, args.preset, resume=args.resume,
-                    max_minutes=args.max_minutes, seed=args.seed, max_steps=args.max_steps,
-                    max_clips=args.max_clips, finetune_semantic=args.finetune_semantic,
-                    library=args.library, init_from=args.init_from)
-
-
-if __name__ == "__main__":
-    main()

@@ -7,6 +7,7 @@ from typing import Any
 
 from semgest.config_io import DictConfig
 from semgest.errors import SemgestError
+from semgest.training.config import BaseTrainConfig, resolve_preset
 
 QUANTIZERS = ("rvq", "vq")
 DEAD_CODE_RULES = ("tokens", "windows")
@@ -70,9 +71,7 @@ class TokenizerConfig(DictConfig):
 
 
 @dataclass(frozen=True)
-class TrainConfig(DictConfig):
-    STRICT = False  # old checkpoints resume with newer code
-
+class TrainConfig(BaseTrainConfig):
     window_seconds: float = 2.0  # training clip length (Sec. 7.1: 2 s)
     batch_size: int = 64
     max_steps: int = 20000
@@ -85,11 +84,6 @@ class TrainConfig(DictConfig):
     max_clips: int | None = None  # use only this many clips (tests)
     checkpoint_every: int = 500  # steps
     checkpoint_minutes: float = 5.0  # also checkpoint at least this often
-    log_every: int = 10
-    seed: int = 0
-    # One thread per process: on a shared, busy CPU, OpenMP's second thread mostly waits at
-    # barriers (measured 2-3x slower per step with two threads at load 4 on 2 cores).
-    threads: int = 1
 
 
 # Fields that say how codebooks are kept up during training, not what the network is: a
@@ -137,13 +131,6 @@ def get_preset(
     name: str, quantizer: str | None = None, transformer: bool | None = None, **train: Any
 ) -> Preset:
     """A preset with the ablation switches and training overrides applied."""
-    if name not in PRESETS:
-        raise SemgestError(f"unknown preset {name!r}; presets: {', '.join(PRESETS)}")
-    preset = PRESETS[name]
-    model = preset.model
-    if quantizer is not None:
-        model = replace(model, quantizer=quantizer)
-    if transformer is False:
-        model = replace(model, transformer_layers=0)
-    overrides = {k: v for k, v in train.items() if v is not None}
-    return Preset(model, replace(preset.train, **overrides))
+    return resolve_preset(PRESETS, name, "tokenizer", model={
+        "quantizer": quantizer, "transformer_layers": 0 if transformer is False else None},
+        **train)

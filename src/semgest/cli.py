@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from semgest.errors import SemgestError
+from semgest.errors import SemgestError, printable
 
 # the rigs of semgest.motion.rigs.RIG_NAMES, listed here so --help needs no imports
 RIG_CHOICES = ["default", "mixamo", "ue5", "unity-humanoid", "smplx"]
@@ -31,11 +31,10 @@ def _motion_info(args: argparse.Namespace) -> None:
     if args.json:
         print(json.dumps(info))
         return
-    print(
-        f"{info['file']}: {info['frames']} frames at {info['fps']:g} fps ({info['seconds']:.2f} s)"
-    )
+    print(f"{printable(info['file'])}: {info['frames']} frames at {info['fps']:g} fps "
+          f"({info['seconds']:.2f} s)")
     print(f"{info['joints']} joints, {info['finger_joints']} of them finger joints")
-    print("joints: " + ", ".join(skel.names))
+    print("joints: " + printable(", ".join(skel.names)))
 
 
 def _motion_convert(args: argparse.Namespace) -> None:
@@ -113,10 +112,12 @@ def _library_build(args: argparse.Namespace) -> None:
 
 
 def _library_import_seg(args: argparse.Namespace) -> None:
+    from semgest.library.library import TRUSTED_ROOTS_ENV
     from semgest.library.seg_import import import_seg
 
     result = import_seg(args.seg_dir, args.output, ids=args.ids, seed=args.seed)
-    print(f"wrote {result.path}")
+    print(f"wrote {result.path}; its clips stay in {args.seg_dir}, so to use the library "
+          f"trust that folder: export {TRUSTED_ROOTS_ENV}={Path(args.seg_dir).resolve()}")
 
 
 def _library_assign_ids(args: argparse.Namespace) -> None:
@@ -228,8 +229,9 @@ def _transcribe(args: argparse.Namespace) -> None:
 
 
 def _tts(args: argparse.Namespace) -> None:
-    from semgest.audio.tts import tts_to_files
+    from semgest.audio.tts import output_container, tts_to_files
 
+    output_container(args.output)  # a name it cannot write fails before the voice loads
     wav, words = tts_to_files(args.text, args.output, engine=args.engine)
     print(f"wrote {wav} and {words}")
 
@@ -763,6 +765,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_data_commands(sub)
     _add_training_commands(sub)
     _add_serve_command(sub)
+    _add_live_command(sub)
     return parser
 
 
@@ -790,6 +793,37 @@ def _add_serve_command(sub) -> None:
     serve.add_argument("--library", type=Path, help="gesture library (default: shipped)")
     serve.add_argument("--no-video", action="store_true", help="skip preview.mp4 (faster)")
     serve.set_defaults(func=_serve)
+
+
+def _live(args: argparse.Namespace) -> None:
+    from semgest.live import live_command
+
+    text = live_command(text=args.text, lines=None if args.text is not None else sys.stdin,
+                        fmt=args.format, bench=args.bench, as_json=args.json,
+                        model_dir=args.model, seed=args.seed, audio=args.audio,
+                        semantic=not args.no_semantic, progress=not args.json)
+    if text is not None:
+        print(text)
+
+
+def _add_live_command(sub) -> None:
+    live = sub.add_parser("live", help="stream gestures as our voice speaks the text, sentence "
+                          "by sentence (text from --text or lines on stdin)")
+    live.add_argument("--text", help="the text to speak (default: lines from stdin, as an LLM "
+                                     "or a script writes them)")
+    live.add_argument("--format", choices=["jsonl", "bvh"], default="jsonl",
+                      help="JSON lines (a header, a speech record per sentence, one frame a "
+                           "line) or BVH frame lines after a HIERARCHY header")
+    live.add_argument("--audio", action="store_true",
+                      help="include each sentence's speech (base64 WAV) in the stream")
+    live.add_argument("--seed", type=int, default=0, help="random seed of the rhythmic motion")
+    live.add_argument("--model", type=Path, help="model folder (default: the packaged demo)")
+    live.add_argument("--no-semantic", action="store_true", help="rhythmic gestures only")
+    live.add_argument("--bench", action="store_true",
+                      help="measure instead of streaming: first-frame latency, lead over "
+                           "playback, real-time factor, peak memory")
+    live.add_argument("--json", action="store_true", help="with --bench: one JSON object")
+    live.set_defaults(func=_live)
 
 
 def _version() -> str:

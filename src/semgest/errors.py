@@ -7,6 +7,7 @@ message on one line and exits with code 2; anything else is a bug.
 
 from __future__ import annotations
 
+import unicodedata
 from pathlib import Path
 
 
@@ -27,3 +28,23 @@ class SemgestError(Exception):
 
 class MotionFormatError(SemgestError):
     """A motion file (BVH, npz, ...) that cannot be read as motion."""
+
+
+def printable(text: object) -> str:
+    """``text`` safe to print on a terminal: control characters (ANSI escapes, carriage
+    returns, ...), bidirectional overrides and other invisible format characters are shown
+    as ``\\x1b`` / ``\\u202e`` escapes instead of acting. For any text read from a file."""
+    return "".join(_escaped(ch) for ch in str(text))
+
+
+def _escaped(ch: str) -> str:
+    if unicodedata.category(ch) not in _HIDDEN_CATEGORIES:
+        return ch
+    code = ord(ch)
+    return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}" if code < 0x10000 \
+        else f"\\U{code:08x}"
+
+
+# Cc: C0/C1 controls, Cf: format (bidi overrides, zero-width), Zl/Zp: line and paragraph
+# separators, Cs/Co/Cn: surrogates, private use and unassigned code points.
+_HIDDEN_CATEGORIES = frozenset({"Cc", "Cf", "Zl", "Zp", "Cs", "Co", "Cn"})

@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import shutil
 import sys
-import tempfile
 import threading
 import time
 import warnings
@@ -47,7 +46,7 @@ from semgest.align import (
 )
 from semgest.audio.transcript import Words, split_sentences
 from semgest.errors import SemgestError
-from semgest.io_utils import write_text_atomic
+from semgest.io_utils import staged_folder, write_text_atomic
 from semgest.motion.limits import spread_forearm_twist
 from semgest.motion.motion import smooth_motion
 
@@ -305,7 +304,7 @@ def synthesize(audio: str | Path, *, transcript: str | Path | None = None,
         if transcript is None and text is None and words is None and options.asr:
             with clock.stage("recognition"):
                 words = _recognised_words(audio)
-        given = _given_words(transcript, text, words)
+        given = _given_words(transcript, text, words, duration)
         # The retriever reads only the words, the generator only the audio: the LLM runs in a
         # second thread beside features, alignment and generation (its big matrix products
         # release the GIL, so the two use both cores). Word indices do not change with times.
@@ -337,18 +336,23 @@ def synthesize(audio: str | Path, *, transcript: str | Path | None = None,
                        audio, options, clock.timings, notes, models.describe())
 
 
-def _given_words(transcript, text: str | None, words: Words | None) -> Words:
-    """The transcript's words as given (times or not); empty, with a warning, when none."""
-    from semgest.audio.transcript import read_transcript
+def _given_words(transcript, text: str | None, words: Words | None,
+                 duration_s: float | None = None) -> Words:
+    """The transcript's words as given (times or not), checked against ``duration_s`` of
+    audio when known; empty, with a warning, when none."""
+    from semgest.audio.transcript import check_against_audio, check_words, read_transcript
 
     if sum(x is not None for x in (transcript, text, words)) > 1:
         raise SemgestError("give one of a transcript file, a text or words, not several")
     if transcript is not None:
-        words = read_transcript(transcript)
+        words = read_transcript(transcript, audio_duration_s=duration_s)
     elif text is not None:
         words = Words.from_text(text)
         if not len(words):
             raise SemgestError("the --text is empty")
+        words = check_words(words)
+        if duration_s is not None:
+            words = check_against_audio(words, duration_s)
     if words is None:
         warnings.warn("no transcript: rhythmic gestures only (give --transcript or --text "
                       "for semantic gestures)", stacklevel=3)
@@ -495,7 +499,7 @@ def write_outputs(result: SynthResult, out_dir: str | Path, *, video: bool = Tru
 
     out_dir = Path(out_dir)
     timings: dict[str, float] = {}
-    with _staged_folder(out_dir) as tmp:
+    with staged_folder(out_dir) as tmp:
         speech = tmp / f"speech{result.audio.suffix.lower() or '.wav'}"
         shutil.copyfile(result.audio, speech)
         t0 = time.perf_counter()
@@ -537,28 +541,6 @@ def _write_viewer(result: SynthResult, speech: Path, timeline: dict, path: Path)
                  title=f"semgest \u00b7 {result.audio.name}")
 
 
-@contextmanager
-def _staged_folder(out_dir: Path) -> Iterator[Path]:
-    """A temporary folder beside ``out_dir`` that replaces it only when all went well."""
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise SemgestError("output path exists and is not a folder", out_dir)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    try:
-        yield tmp
-        tmp.chmod(0o755)
-        old = None
-        if out_dir.exists():
-            old = out_dir.with_name(f".{out_dir.name}.old-{tmp.name.rsplit('.', 1)[-1]}")
-            out_dir.rename(old)
-        tmp.rename(out_dir)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-
-
 # -- entry functions for the CLI ---------------------------------------------------------------
 def synth_command(audio: str | Path, out_dir: str | Path | None = None, *,
                   transcript=None, text: str | None = None, model_dir=None, library=None,
@@ -568,9 +550,11 @@ def synth_command(audio: str | Path, out_dir: str | Path | None = None, *,
     from semgest.audio.io import audio_info
 
     t0 = time.perf_counter()
-    audio_info(audio)  # a missing or unreadable file, or transcript, fails before loading
+    # A missing or unreadable file, or a transcript that cannot be this speech's, fails
+    # before any model loads.
+    duration = audio_info(audio).duration
     given = transcript is not None or text is not None
-    words = _given_words(transcript, text, None) if given else None
+    words = _given_words(transcript, text, None, duration) if given else None
     say = _progress_printer(progress)
     say("loading the models")
     models = load_models(model_dir, library)

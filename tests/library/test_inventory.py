@@ -160,7 +160,9 @@ def test_a_library_of_captured_clips_renders(seg_dir, tmp_path):
     bvh = sorted((seg_dir / "bvh").glob("*THUMB*.bvh"))[0]
     entry = gesture("captured", "CAPTURED", clips=[{"bvh": str(bvh), "stroke": [0.5, 1.5]},
                                                      {"bvh": str(bvh)}])
-    lib = load_library(write_library(tmp_path / "lib", [entry]))
+    with pytest.raises(LibraryError, match="outside the library folder and every trusted root"):
+        load_library(write_library(tmp_path / "lib", [entry]))  # an untrusted absolute path
+    lib = load_library(tmp_path / "lib", roots=[seg_dir])  # the SeG copy, named as trusted
     assert lib.stroke("captured", 0) == (0.5, 1.5) and lib.stroke("captured", 1) is None
     assert lib.hands("captured", 1) == "both"
     sheet = render_gesture(lib, "captured", tmp_path / "seg.png", tile=64)

@@ -9,7 +9,7 @@ import pytest
 
 from semgest.errors import MotionFormatError
 from semgest.motion import Motion, Skeleton, load_bvh, save_bvh
-from semgest.motion.bvh import parse_bvh
+from semgest.motion.bvh import MAX_DEPTH, parse_bvh
 from semgest.motion.rotations import euler_to_quat, quat_angle_deg, quat_to_matrix
 
 # A small file that uses what real exporters write: a 6-channel root, a 3-channel joint
@@ -568,9 +568,41 @@ def test_save_refuses_two_rotation_channels(tmp_path):
 
 
 # -- regressions found by the property and fuzz tests ---------------------------------------
-def test_long_frame_time_is_not_snapped_to_zero_fps():
-    # 1 / 1000 rounds to 0; snapping it used to make Motion reject the rate.
-    assert parse_bvh(sample_text(frame_time="1000")).fps == pytest.approx(0.001)
+def test_one_second_frame_time_is_the_slowest_rate():
+    assert parse_bvh(sample_text(frame_time="1")).fps == 1.0
+
+
+@pytest.mark.parametrize("frame_time", ["1000", "1e6", "1e-9", "0.0005"])
+def test_frame_rate_out_of_range_is_refused(frame_time):
+    with pytest.raises(MotionFormatError, match="fps"):
+        parse_bvh(sample_text(frame_time=frame_time))
+
+
+def test_huge_root_translation_is_refused():
+    text = sample_text()
+    frame_line = text.strip().splitlines()[-1].split()
+    bad = text.replace(" ".join(frame_line), " ".join(["1e300", *frame_line[1:]]))
+    with pytest.raises(MotionFormatError, match="out of range"):
+        parse_bvh(bad)
+
+
+def _chain_text(depth: int) -> str:
+    rot = "CHANNELS 3 Zrotation Xrotation Yrotation\n"
+    head = "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\n" + rot
+    body = "".join(f"JOINT j{i}\n{{\nOFFSET 0 1 0\n" + rot for i in range(depth))
+    frames = "MOTION\nFrames: 1\nFrame Time: 0.04\n" + " ".join(["0"] * 3 * (depth + 1))
+    return head + body + "}\n" * (depth + 1) + frames + "\n"
+
+
+def test_deep_nesting_is_refused_with_its_line():
+    with pytest.raises(MotionFormatError, match="nested more than"):
+        parse_bvh(_chain_text(MAX_DEPTH + 5))
+
+
+def test_deepest_allowed_chain_round_trips_without_recursion(tmp_path):
+    motion = parse_bvh(_chain_text(MAX_DEPTH - 1))
+    save_bvh(motion, tmp_path / "deep.bvh")  # the writer used to recurse once per joint
+    assert len(load_bvh(tmp_path / "deep.bvh").skeleton) == MAX_DEPTH
 
 
 def test_non_ascii_joint_names_round_trip(tmp_path):

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semgest.align.when import PlannedGesture
+from semgest.align.when import BEAT_SEARCH_S, LEAD_FRACTION, PlannedGesture
 from semgest.motion.motion import Motion
 
 W_LOW, W_HIGH = 0.3, 0.7
@@ -81,10 +81,12 @@ def merge_latents(raw: dict[str, np.ndarray], segments: list[Segment], *, ramp: 
     merged = {p: np.array(raw[p], dtype=np.float32, copy=True) for p in PARTS}
     rise = ramp_weights(ramp) if blend else np.zeros(0)
     for seg in segments:
+        # A stroke may reach past either end of the steps given (a live window): clip it.
         a, b = seg.start_step, seg.start_step + seg.length
+        lo, hi = min(max(a, 0), num_steps), min(max(b, 0), num_steps)
         for p in PARTS:
-            merged[p][a:b] = seg.latents[p]
-        weight[a:b] = 1.0
+            merged[p][lo:hi] = seg.latents[p][lo - a:hi - a]
+        weight[lo:hi] = 1.0
         for steps, edge in ((range(a - len(rise), a), 0), (range(b, b + len(rise)), -1)):
             ws = rise if edge == 0 else rise[::-1]
             for s, w in zip(steps, ws, strict=True):
@@ -191,7 +193,21 @@ def _frame_span(seg: Segment, weight: np.ndarray, downsample: int, n_frames: int
         a -= 1
     while b < len(weight) and 0 < weight[b] < 1:
         b += 1
-    return a * downsample, min(b * downsample, n_frames)
+    return max(a, 0) * downsample, min(max(b, 0) * downsample, n_frames)
+
+
+def lookahead_seconds(stroke_s: float, ramp_s: float = RAMP_SECONDS,
+                      search_s: float = BEAT_SEARCH_S) -> float:
+    """How far before its trigger word a gesture can change the motion: the beat snap may
+    move the merge time ``search_s`` earlier, the stroke starts 3/4 of its length before
+    it, and the latent ramps (or the arms' longer ease) start before that. Motion earlier
+    than this before the next unheard word is final: the bounded lookahead of live mode."""
+    return search_s + LEAD_FRACTION * stroke_s + max(ramp_s, ARM_EASE_S)
+
+
+def shifted(segments: list[Segment], offset: int) -> list[Segment]:
+    """The segments in a window of steps that starts at step ``offset``."""
+    return [Segment(s.gesture, s.start_step - offset, s.latents) for s in segments]
 
 
 def _nlerp(q0: np.ndarray, q1: np.ndarray, w: np.ndarray) -> np.ndarray:

@@ -22,6 +22,9 @@ from semgest.errors import SemgestError
 
 ANALYSIS_SR = 16_000  # speech has little energy above 8 kHz; 16 kHz keeps features cheap
 SILENCE_PEAK = 1e-4  # a recording whose peak stays below this is treated as silent
+MIN_SAMPLE_RATE, MAX_SAMPLE_RATE = 1_000, 768_000
+MAX_CHANNELS = 64
+MAX_DURATION_S = 6 * 3600.0
 
 
 @dataclass(frozen=True)
@@ -47,13 +50,27 @@ def audio_info(path: str | Path) -> AudioInfo:
         raise SemgestError("audio file is empty (0 bytes)", path=path)
     try:
         info = sf.info(str(path))
-    except (sf.LibsndfileError, RuntimeError) as err:
+    except (sf.LibsndfileError, RuntimeError, OSError, ValueError, TypeError) as err:
         raise SemgestError(
             f"not a readable audio file (wav, flac, ogg, mp3 are supported): {err}", path=path
-        ) from err
+        ) from None
     if info.frames <= 0 or info.samplerate <= 0:
         raise SemgestError("audio file holds no samples (zero length)", path=path)
+    _check_layout(info, path)
     return AudioInfo(path, int(info.samplerate), int(info.channels), int(info.frames))
+
+
+def _check_layout(info, path: Path) -> None:
+    """Rates, channel counts and lengths that speech can have, before anything is read."""
+    if not MIN_SAMPLE_RATE <= info.samplerate <= MAX_SAMPLE_RATE:
+        raise SemgestError(f"sample rate {info.samplerate} Hz is outside the supported "
+                           f"{MIN_SAMPLE_RATE}-{MAX_SAMPLE_RATE} Hz", path=path)
+    if not 1 <= info.channels <= MAX_CHANNELS:
+        raise SemgestError(f"{info.channels} channels (at most {MAX_CHANNELS})", path=path)
+    duration = info.frames / info.samplerate
+    if duration > MAX_DURATION_S:
+        raise SemgestError(f"{duration / 3600:.1f} hours of audio, more than the "
+                           f"{MAX_DURATION_S / 3600:g} supported", path=path)
 
 
 def _read_native(info: AudioInfo, start: int, stop: int) -> np.ndarray:
@@ -62,8 +79,8 @@ def _read_native(info: AudioInfo, start: int, stop: int) -> np.ndarray:
         with sf.SoundFile(str(info.path)) as f:
             f.seek(start)
             data = f.read(stop - start, dtype="float32", always_2d=True)
-    except (sf.LibsndfileError, RuntimeError) as err:
-        raise SemgestError(f"corrupt audio data: {err}", path=info.path) from err
+    except (sf.LibsndfileError, RuntimeError, OSError, ValueError) as err:
+        raise SemgestError(f"corrupt audio data: {err}", path=info.path) from None
     if not np.isfinite(data).all():
         raise SemgestError("corrupt audio data: NaN or infinite samples", path=info.path)
     return data.mean(axis=1)  # mono: average the channels

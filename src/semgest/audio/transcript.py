@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -132,28 +133,101 @@ def split_sentences(words: Words, max_pause_s: float = 0.7, max_words: int | Non
     return sentences
 
 
+# --- limits --------------------------------------------------------------------------------
+
+MAX_TRANSCRIPT_BYTES = 20_000_000  # some 3 million words: days of speech
+MAX_WORD_CHARS = 100  # longer than any word; a URL or a run of text without spaces
+MAX_WORDS_PER_SECOND = 10.0  # fast speech is 4 to 6; lists and numbers reach 8
+MIN_AUDIO_WORDS = 20  # any recording may hold this many words
+TIME_SLACK_S = 1.0  # word times may pass the end of the audio by this much
+
+
+def check_words(words: Words, path: str | Path | None = None) -> Words:
+    """``words`` if every word is at most :data:`MAX_WORD_CHARS` long and their times run
+    in order; overlaps between neighbours are trimmed with a warning. Raises
+    :class:`SemgestError` for a too-long word or a word that starts before the one before."""
+    for i, w in enumerate(words):
+        if len(w.word) > MAX_WORD_CHARS:
+            raise SemgestError(f"word {i + 1} is {len(w.word)} characters long (at most "
+                               f"{MAX_WORD_CHARS}): is the text missing its spaces?",
+                               path=path, where=f"word {i + 1}")
+    return _trim_overlaps(words, path)
+
+
+def _trim_overlaps(words: Words, path) -> Words:
+    out, trimmed = list(words), []
+    for i in range(1, len(out)):
+        prev, cur = out[i - 1], out[i]
+        if not (prev.has_time and cur.has_time):
+            continue
+        if cur.start < prev.start:
+            raise SemgestError(
+                f"word {i + 1} {cur.word[:30]!r} starts at {cur.start:g} s, before word {i} "
+                f"{prev.word[:30]!r} ({prev.start:g} s): word times must be in speaking order",
+                path=path, where=f"word {i + 1}")
+        if cur.start < prev.end:
+            out[i - 1] = Word(prev.word, prev.start, cur.start)
+            trimmed.append(i)
+    if trimmed:
+        warnings.warn(f"{path or 'transcript'}: {len(trimmed)} word(s) overlap the next word "
+                      f"(first: word {trimmed[0]}); their ends were trimmed", stacklevel=3)
+    return Words(out)
+
+
+def check_against_audio(words: Words, duration_s: float, path: str | Path | None = None
+                        ) -> Words:
+    """Refuse a transcript that cannot belong to ``duration_s`` seconds of audio: more
+    than :data:`MAX_WORDS_PER_SECOND` words a second (beyond a few), or a first word
+    after the end. Call it before any model runs: its cost grows with the word count."""
+    allowed = max(MIN_AUDIO_WORDS, math.ceil(MAX_WORDS_PER_SECOND * duration_s))
+    if len(words) > allowed:
+        raise SemgestError(f"{len(words)} words for {duration_s:.1f} s of audio (at most "
+                           f"{allowed}): is this the transcript of that recording?", path=path)
+    # Words past the end are dropped later with a warning, keeping the rest; a transcript
+    # that starts after the audio ends cannot be this recording's.
+    first = words[0] if len(words) else None
+    if first is not None and first.start is not None and first.start > duration_s + TIME_SLACK_S:
+        raise SemgestError(f"the first word starts at {first.start:g} s, after the "
+                           f"{duration_s:.1f} s of audio: is this the transcript of that "
+                           "recording?", path=path, where="word 1")
+    return words
+
+
 # --- readers -------------------------------------------------------------------------------
 
 
-def read_transcript(path: str | Path) -> Words:
-    """Read a transcript file, choosing the reader by extension (see the module doc)."""
+def read_transcript(path: str | Path, audio_duration_s: float | None = None) -> Words:
+    """Read a transcript file, choosing the reader by extension (see the module doc).
+
+    With ``audio_duration_s`` the words are also checked against that recording
+    (:func:`check_against_audio`). Every problem is a :class:`SemgestError`."""
     path = Path(path)
     if not path.is_file():
         raise SemgestError("transcript file does not exist", path=path)
     suffix = path.suffix.lower()
     reader = {".textgrid": read_textgrid, ".json": read_json, ".srt": read_subtitles,
               ".vtt": read_subtitles}.get(suffix, read_text)
-    words = reader(path)
+    words = check_words(reader(path), path)
     if not words:
         raise SemgestError("transcript holds no words", path=path)
+    if audio_duration_s is not None:
+        check_against_audio(words, audio_duration_s, path)
     return words
 
 
 def _read_text_file(path: Path) -> str:
     try:
+        size = path.stat().st_size
+        if size > MAX_TRANSCRIPT_BYTES:
+            raise SemgestError(f"transcript is {size} bytes, more than the "
+                               f"{MAX_TRANSCRIPT_BYTES} supported", path=path)
         return path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError as err:
-        raise SemgestError(f"transcript is not UTF-8 text: {err}", path=path) from err
+        raise SemgestError(f"transcript is not UTF-8 text (byte {err.start})",
+                           path=path) from None
+    except OSError as err:
+        raise SemgestError(f"transcript cannot be read ({err.strerror or err})",
+                           path=path) from None
 
 
 def read_text(path: str | Path) -> Words:
@@ -164,16 +238,28 @@ def read_textgrid(path: str | Path, tier: str = "words") -> Words:
     from praatio import textgrid
 
     path = Path(path)
+    _read_text_file(path)  # size and encoding checks before praatio parses it
     try:
         tg = textgrid.openTextgrid(str(path), includeEmptyIntervals=False)
+        names = {name.lower(): name for name in tg.tierNames}
+        if tier.lower() not in names:
+            raise SemgestError(f"no tier named {tier!r} (tiers: {list(tg.tierNames)[:10]})",
+                               path=path)
+        entries = tg.getTier(names[tier.lower()]).entries
+    except SemgestError:
+        raise
     except Exception as err:  # praatio raises assorted types for malformed files
-        raise SemgestError(f"not a readable Praat TextGrid: {err}", path=path) from err
-    names = {name.lower(): name for name in tg.tierNames}
-    if tier.lower() not in names:
-        raise SemgestError(f"no tier named {tier!r} (tiers: {list(tg.tierNames)})", path=path)
-    entries = tg.getTier(names[tier.lower()]).entries
-    return Words(Word(e.label.strip(), float(e.start), float(e.end))
-                 for e in entries if e.label.strip())
+        raise SemgestError(f"not a readable Praat TextGrid: {str(err)[:200]}",
+                           path=path) from None
+    words = []
+    for k, e in enumerate(entries):
+        start, end = float(e.start), float(e.end)
+        if not (math.isfinite(start) and math.isfinite(end) and 0 <= start <= end):
+            raise SemgestError(f"interval {k + 1} {e.label[:30]!r} has times {start} to {end}",
+                               path=path, where=f"tier {tier!r}")
+        if e.label.strip():
+            words.append(Word(e.label.strip(), start, end))
+    return Words(words)
 
 
 def read_json(path: str | Path) -> Words:
@@ -181,7 +267,9 @@ def read_json(path: str | Path) -> Words:
     try:
         doc = json.loads(_read_text_file(path))
     except json.JSONDecodeError as err:
-        raise SemgestError(f"not valid JSON: {err}", path=path) from err
+        raise SemgestError(f"not valid JSON: {err}", path=path) from None
+    except RecursionError:
+        raise SemgestError("JSON nested too deeply", path=path) from None
     if isinstance(doc, dict) and "segments" in doc:
         return _whisper_words(doc["segments"], path)
     if isinstance(doc, dict) and "words" in doc:
@@ -270,33 +358,44 @@ def _spread(tokens: list[str], start: float | None, end: float | None) -> list[W
 
 
 _CUE_TIME = re.compile(
-    r"(?:(\d+):)?(\d{1,2}):(\d{2})[.,](\d{1,3})\s*-->\s*(?:(\d+):)?(\d{1,2}):(\d{2})[.,](\d{1,3})"
+    r"^\s*(?:(\d+):)?(\d{1,2}):(\d{1,2})(?:[.,](\d{1,3}))?\s*-->\s*"
+    r"(?:(\d+):)?(\d{1,2}):(\d{1,2})(?:[.,](\d{1,3}))?(?:\s.*)?$"
 )
 _TAG = re.compile(r"<[^>]*>|\{\\[^}]*\}")
 
 
 def _seconds(h, m, s, frac) -> float:
-    return int(h or 0) * 3600 + int(m) * 60 + int(s) + int(frac.ljust(3, "0")) / 1000
+    return int(h or 0) * 3600 + int(m) * 60 + int(s) + int((frac or "0").ljust(3, "0")) / 1000
 
 
 def read_subtitles(path: str | Path) -> Words:
-    """SRT or WebVTT: cue timing lines ``start --> end`` followed by text lines."""
+    """SRT or WebVTT: cue timing lines ``start --> end`` followed by text lines, up to a
+    blank line. A timing line that does not parse is an error naming its line: its words
+    would otherwise be lost."""
     path = Path(path)
     words: list[Word] = []
-    blocks = re.split(r"\n\s*\n", _read_text_file(path).replace("\r\n", "\n"))
-    for block in blocks:
-        lines = block.strip().split("\n")
-        for k, line in enumerate(lines):
-            m = _CUE_TIME.search(line)
-            if m:
-                start, end = _seconds(*m.groups()[:4]), _seconds(*m.groups()[4:])
-                if end < start:
-                    raise SemgestError(f"cue ends before it starts: {line.strip()!r}",
-                                       path=path)
-                text = _TAG.sub("", " ".join(lines[k + 1 :]))
-                words += _spread(text.split(), start, end)
-                break
-    if not words and "-->" not in _read_text_file(path):
+    lines = _read_text_file(path).replace("\r\n", "\n").replace("\r", "\n").split("\n")
+    i, cues = 0, 0
+    while i < len(lines):
+        line = lines[i]
+        if "-->" not in line:
+            i += 1
+            continue
+        m = _CUE_TIME.match(line)
+        if not m:
+            raise SemgestError(f"cue timing not understood: {line.strip()[:60]!r} "
+                               "(expected e.g. 00:00:03,000 --> 00:00:04,500)",
+                               path=path, where=f"line {i + 1}")
+        start, end = _seconds(*m.groups()[:4]), _seconds(*m.groups()[4:])
+        if end < start:
+            raise SemgestError(f"cue ends before it starts: {line.strip()[:60]!r}",
+                               path=path, where=f"line {i + 1}")
+        text, i = [], i + 1
+        while i < len(lines) and lines[i].strip() and "-->" not in lines[i]:
+            text.append(lines[i])
+            i += 1
+        cues += 1
+        words += _spread(_TAG.sub("", " ".join(text)).split(), start, end)
+    if not cues:
         raise SemgestError("no subtitle cues (lines 'start --> end') found", path=path)
     return Words(words)
-

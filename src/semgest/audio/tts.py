@@ -488,15 +488,36 @@ def iter_speech(text: str | Words, engine: str = "auto", length_scale: float = 1
             yield pending.popleft().result()
 
 
+# Output containers by file suffix: (soundfile format, subtype).
+OUTPUT_CONTAINERS = {".wav": ("WAV", "PCM_16"), ".flac": ("FLAC", "PCM_16"),
+                     ".ogg": ("OGG", "VORBIS"), ".mp3": ("MP3", "MPEG_LAYER_III")}
+
+
+def output_container(path: str | Path) -> tuple[str, str]:
+    """The (format, subtype) that ``path``'s suffix asks for; any other suffix is refused
+    (so the bytes written always are what the name says)."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in OUTPUT_CONTAINERS:
+        raise SemgestError(f"cannot write {suffix or 'a file without a suffix'}: the output "
+                           f"must end in {', '.join(OUTPUT_CONTAINERS)}", path=path)
+    container = OUTPUT_CONTAINERS[suffix]
+    if container[0] not in sf.available_formats():
+        raise SemgestError(f"this libsndfile cannot write {suffix} files", path=path)
+    return container
+
+
 def synthesize(text: str | Words, wav_path: str | Path, engine: str = "auto",
                length_scale: float = 1.0) -> Words:
-    """Speak ``text`` into ``wav_path`` (mono 16-bit wav); return each token's exact times.
+    """Speak ``text`` into ``wav_path`` (mono; 16-bit wav or flac, ogg vorbis or mp3 by its
+    suffix); return each token's exact times.
 
-    ``length_scale`` > 1 speaks slower. Raises :class:`SemgestError` for empty text or
-    when no synthesiser is installed. The wav appears only once it is complete.
+    ``length_scale`` > 1 speaks slower. Raises :class:`SemgestError` for empty text, an
+    output name of another kind, or when no synthesiser is installed. The file appears
+    only once it is complete.
     """
     if Path(wav_path).is_dir():
         raise SemgestError("the output is a directory, expected a .wav file path", path=wav_path)
+    file_format, subtype = output_container(wav_path)
     words: list[Word] = []
     t0 = 0.0
     with atomic_path(wav_path) as tmp:
@@ -504,7 +525,8 @@ def synthesize(text: str | Words, wav_path: str | Path, engine: str = "auto",
         try:
             for piece in iter_speech(text, engine, length_scale):
                 if out is None:
-                    out = sf.SoundFile(tmp, "w", piece.sample_rate, 1, "PCM_16", format="WAV")
+                    out = sf.SoundFile(tmp, "w", piece.sample_rate, 1, subtype,
+                                       format=file_format)
                 pause = np.zeros(round(SENTENCE_PAUSE_S * piece.sample_rate), np.float32)
                 out.write(np.concatenate([piece.audio, pause]))
                 words += [Word(w.word, w.start + t0, w.end + t0) for w in piece.words]

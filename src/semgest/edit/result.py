@@ -15,7 +15,7 @@ Gestures are numbered as in ``timeline.json`` (0-based).
 
 from __future__ import annotations
 
-import json
+import math
 import re
 import time
 from dataclasses import dataclass
@@ -64,35 +64,119 @@ class ResultFolder:
         return float(self.timeline["duration_s"])
 
 
+MAX_RESULT_JSON_BYTES = 200_000_000
+MAX_DURATION_S = 6 * 3600.0
+OPTION_RANGES = {"ramp_seconds": (0.0, 10.0), "search_seconds": (0.0, 10.0),
+                 "smooth_seconds": (0.0, 1.0), "top_k": (1, 100_000),
+                 "temperature": (1e-3, 100.0), "density_bias": (-100.0, 100.0)}
+
+
 def load_result(folder: str | Path) -> ResultFolder:
-    """A folder written by ``semgest synth``/``demo``, checked for what an edit needs."""
+    """A folder written by ``semgest synth``/``demo``, checked for what an edit needs.
+
+    Its files are untrusted: the speech file must lie inside the folder, and every value
+    of ``timeline.json`` and ``tokens.json`` is checked for type, finiteness and agreement
+    before anything is computed from it."""
+    from semgest.io_utils import resolve_inside
     from semgest.tokenizer import Tokens
 
     folder = Path(folder)
     if not folder.is_dir():
         raise SemgestError("result folder not found", folder)
-    timeline = _read_json(folder / "timeline.json")
+    timeline_path = folder / "timeline.json"
+    timeline = _read_json(timeline_path)
     saved = _read_json(folder / "tokens.json")
     try:
+        _check_timeline(timeline)
         tokens = Tokens.from_dict(saved["rhythmic"])
         words = Words(Word(w["word"], w.get("start"), w.get("end")) for w in timeline["words"])
         gestures = [_planned(g) for g in timeline["gestures"]]
-        speech = folder / timeline["speech_file"]
         beats = np.asarray(timeline["beats"], dtype=np.float64)
-    except (KeyError, TypeError, ValueError) as exc:
-        raise SemgestError(f"not a semgest result (missing or bad {exc})", folder) from None
+        speech_name = timeline["speech_file"]
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError) as exc:
+        raise SemgestError(f"not a semgest result (missing or bad {str(exc)[:120]})",
+                           timeline_path) from None
+    _check_tokens(tokens, folder / "tokens.json")
+    if beats.ndim != 1 or not np.isfinite(beats).all():
+        raise SemgestError("'beats' must be a list of finite times", timeline_path)
+    if not isinstance(speech_name, str):
+        raise SemgestError("'speech_file' must be a file name", timeline_path)
+    speech = resolve_inside(folder, speech_name, "speech file")
     if not speech.is_file():
-        raise SemgestError("the result's speech file is missing", speech)
+        raise SemgestError("the result's speech file is missing", folder / speech_name)
     return ResultFolder(folder, timeline, tokens, words, beats, gestures, speech)
 
 
+def _check_timeline(timeline: dict) -> None:
+    """Types and ranges of what an edit reads; raises ValueError naming the key."""
+    duration = timeline["duration_s"]
+    if not _finite_number(duration) or not 0 < duration <= MAX_DURATION_S:
+        raise ValueError(f"'duration_s' {str(duration)[:40]}")
+    for key in ("words", "gestures", "beats"):
+        if not isinstance(timeline[key], list):
+            raise ValueError(f"{key!r}: not a list")
+    for k, w in enumerate(timeline["words"]):
+        times = [w.get("start"), w.get("end")] if isinstance(w, dict) else None
+        if times is None or not isinstance(w.get("word"), str) or \
+                any(t is not None and not _finite_number(t) for t in times):
+            raise ValueError(f"words[{k}]")
+    for k, g in enumerate(timeline["gestures"]):
+        fields = ("word_mid", "merge_time", "start", "end")
+        if not isinstance(g, dict) or not all(_finite_number(g.get(f)) for f in fields) or \
+                not isinstance(g.get("id"), str) or not isinstance(g.get("label"), str) or \
+                not isinstance(g.get("word_index"), int) or \
+                not 0 <= g["word_index"] < max(1, len(timeline["words"])):
+            raise ValueError(f"gestures[{k}]")
+    _check_options(timeline.get("options", {}))
+
+
+def _check_options(options) -> None:
+    from semgest.pipeline import SynthOptions
+
+    if not isinstance(options, dict):
+        raise ValueError("'options': not an object")
+    defaults = SynthOptions()
+    for key, value in options.items():
+        if key not in SynthOptions.__dataclass_fields__:
+            continue
+        default = getattr(defaults, key)
+        if isinstance(default, bool) or isinstance(value, bool):
+            ok = isinstance(value, bool) and isinstance(default, bool)
+        elif isinstance(default, int | float):
+            ok = _finite_number(value) and (isinstance(value, int) or isinstance(default, float))
+            low, high = OPTION_RANGES.get(key, (-1e9, 1e9))
+            ok = ok and low <= value <= high
+        else:
+            ok = value is None or isinstance(value, str)
+        if not ok:
+            raise ValueError(f"options.{key} = {str(value)[:40]}")
+
+
+def _check_tokens(tokens, path: Path) -> None:
+    body, hands = tokens.body, tokens.hands
+    if body.ndim != 2 or hands.ndim != 2 or body.shape[1] != hands.shape[1]:
+        raise SemgestError(f"token arrays of shapes {body.shape} and {hands.shape}: body and "
+                           "hands need [levels, steps] of the same length", path)
+    if not (math.isfinite(tokens.fps) and tokens.fps > 0 and tokens.num_frames >= 0):
+        raise SemgestError("bad 'fps' or 'num_frames'", path)
+    if min(body.min(initial=0), hands.min(initial=0)) < 0:
+        raise SemgestError("negative token codes", path)
+
+
+def _finite_number(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and \
+        math.isfinite(value)
+
+
 def _read_json(path: Path) -> dict:
+    from semgest.config_io import read_json_file
+
     if not path.is_file():
         raise SemgestError("not a semgest result folder (file missing)", path)
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except ValueError as exc:
-        raise SemgestError(f"not valid JSON ({exc})", path) from None
+    value = read_json_file(path, MAX_RESULT_JSON_BYTES)
+    if not isinstance(value, dict):
+        raise SemgestError("expected a JSON object", path)
+    return value
 
 
 def _planned(d: dict) -> PlannedGesture:

@@ -20,7 +20,7 @@ from semgest.config_io import CONFIG_FILE, load_weights, read_model_config, save
 from semgest.errors import SemgestError
 from semgest.generator.config import GeneratorConfig
 from semgest.generator.model import GeneratorModel, audio_context
-from semgest.generator.sampling import SamplingStats, sample_codes
+from semgest.generator.sampling import FastSampler, SamplingStats, sample_codes
 from semgest.io_utils import write_text_atomic
 from semgest.tokenizer.tokenizer import Tokens
 
@@ -113,6 +113,17 @@ class GestureGenerator:
         r, cfg = self.config.codebooks, self.config
         return Tokens(codes[:r].copy(), codes[r:].copy(), len(ctx) * cfg.downsample, cfg.fps)
 
+    def stream(self, top_k: int | None = 5, temperature: float = 1.0, seed: int = 0, *,
+               carry: int | None = None) -> TokenStream:
+        """Incremental generation for live synthesis: feed feature rows as the speech
+        arrives (:meth:`TokenStream.push`), then :meth:`TokenStream.finish`. The KV cache and
+        the random stream carry across pushes, so the tokens equal :meth:`generate`'s for the
+        same features and seed, however the rows are cut."""
+        self.model.eval()
+        run = FastSampler(self.model).start(top_k=top_k, temperature=temperature, seed=seed,
+                                            carry=carry)
+        return TokenStream(self, run)
+
     def _check_codes(self, codes: torch.Tensor) -> None:
         cfg = self.config
         if codes.ndim != 2 or codes.shape[0] != cfg.levels:
@@ -120,6 +131,54 @@ class GestureGenerator:
                                f"{codes.shape[0] // 2}")
         if codes.numel() and (codes.min() < 0 or codes.max() >= cfg.codebook_size):
             raise SemgestError(f"seed tokens must lie in [0, {cfg.codebook_size})")
+
+
+class TokenStream:
+    """Tokens generated as raw feature rows arrive. A step needs its own audio row and the
+    next ``audio_lookahead`` rows, so the last rows wait for more audio or for
+    :meth:`finish` (which pads with the normalised mean, as :meth:`GestureGenerator.generate`
+    does at the end of the audio)."""
+
+    def __init__(self, generator: GestureGenerator, run) -> None:
+        self.generator, self.run = generator, run
+        self.rows = np.zeros((0, generator.config.audio_dim), dtype=np.float32)  # normalised
+        self.done = 0  # steps generated
+        self.base = 0  # the step of rows[0]
+
+    @property
+    def steps(self) -> int:
+        return self.done
+
+    def push(self, audio_features: np.ndarray) -> Tokens:
+        """The tokens of the steps that the rows received so far allow (maybe none)."""
+        cfg = self.generator.config
+        feats = np.asarray(audio_features, dtype=np.float32).reshape(-1, cfg.audio_dim)
+        if self.generator.audio_stats is not None and len(feats):
+            feats = self.generator.audio_stats.normalize(feats)
+        self.rows = np.concatenate([self.rows, feats])
+        return self._generate(self.base + len(self.rows) - cfg.audio_lookahead)
+
+    def finish(self) -> Tokens:
+        """The tokens of every remaining step."""
+        cfg = self.generator.config
+        end = self.base + len(self.rows)
+        self.rows = np.concatenate([self.rows, np.zeros((cfg.audio_lookahead, cfg.audio_dim),
+                                                        np.float32)])
+        return self._generate(end)
+
+    def _generate(self, stop: int) -> Tokens:
+        cfg, k = self.generator.config, self.generator.config.audio_lookahead
+        count = max(0, stop - self.done)
+        a = self.done - self.base
+        ctx = np.concatenate([self.rows[a + i:a + i + count] for i in range(k + 1)], axis=1)
+        sampled = self.run.extend(torch.from_numpy(ctx)) if count else []
+        codes = (np.asarray(sampled, dtype=np.int64).T if sampled
+                 else np.zeros((cfg.levels, 0), np.int64))
+        self.done += count
+        self.rows = self.rows[self.done - self.base:]  # what later steps still read
+        self.base = self.done
+        r = cfg.codebooks
+        return Tokens(codes[:r].copy(), codes[r:].copy(), count * cfg.downsample, cfg.fps)
 
 
 def read_config(directory: Path) -> dict[str, Any]:

@@ -254,49 +254,96 @@ class FastSampler:
     def sample(self, audio_ctx: torch.Tensor, seed_codes: torch.Tensor | None, top_k: int | None,
                temperature: float, seed: int, use_cache: bool, carry: int,
                stats: SamplingStats) -> torch.Tensor:
-        cfg, block = self.cfg, self.cfg.block_size
-        steps, levels = audio_ctx.shape[0], cfg.levels
-        n_seed = 0 if seed_codes is None else seed_codes.shape[1]
+        steps, levels = audio_ctx.shape[0], self.cfg.levels
         codes = torch.zeros((levels, steps), dtype=torch.long)
-        if n_seed:
-            codes[:, :n_seed] = seed_codes
-        # Row t: the summed embeddings of step t-1's codes (BOS before step 0).
-        inputs = torch.empty((steps, self.c), dtype=self.code_in.dtype)
-        known = min(n_seed + 1, steps)  # steps whose inputs are known before sampling
-        prev = torch.cat([torch.full((levels, 1), self.bos, dtype=torch.long),
-                          codes[:, :known - 1]], dim=1)
-        inputs[:known] = self._code_sum(prev)
-        draws = (np.random.default_rng(seed).random((steps - n_seed) * levels).tolist()
-                 if temperature > 0 else [])
-        input_rows, audio_rows = inputs.split(1), audio_ctx.split(1)
-        offsets = self.in_offsets[:, 0].tolist()
-        sampled: list[list[int]] = []
-        window, filled = 0, 0  # filled: cached window positions (0: none)
-        for t in range(n_seed, steps):
-            while t - window >= block:
-                window += block - carry
-                filled = 0
-            p = t - window
-            if filled == 0:
-                state = self.trunk(inputs[window:t + 1], audio_ctx[window:t + 1], 0)
-                stats.prefills += 1
-            else:
-                state = self.trunk(input_rows[t], audio_rows[t], p)
-            filled = p + 1 if use_cache else 0
-            stats.peak_window = max(stats.peak_window, p + 1)
-            step = self.levels(state, top_k, temperature, draws, (t - n_seed) * levels)
-            sampled.append(step)
-            if t + 1 < steps:
-                rows = torch.tensor([c + o for c, o in zip(step, offsets, strict=True)])
-                torch.sum(torch.embedding(self.code_in, rows), dim=0, keepdim=True,
-                          out=input_rows[t + 1])
+        if seed_codes is not None and seed_codes.shape[1]:
+            codes[:, :seed_codes.shape[1]] = seed_codes
+        run = SamplerRun(self, seed_codes, top_k, temperature, seed, use_cache, carry, stats)
+        sampled = run.extend(audio_ctx)
         if sampled:
-            codes[:, n_seed:] = torch.tensor(sampled).T
+            codes[:, steps - len(sampled):] = torch.tensor(sampled).T
         return codes
+
+    def start(self, *, top_k: int | None = 5, temperature: float = 1.0, seed: int = 0,
+              carry: int | None = None, seed_codes: torch.Tensor | None = None,
+              stats: SamplingStats | None = None) -> SamplerRun:
+        """A run that samples step by step as audio context rows arrive (live synthesis)."""
+        carry = self.cfg.block_size // 2 if carry is None else carry
+        if not 0 < carry < self.cfg.block_size:
+            raise SemgestError(f"carry must lie in (0, {self.cfg.block_size}), got {carry}")
+        return SamplerRun(self, seed_codes, top_k, temperature, seed, True, carry,
+                          stats or SamplingStats())
 
     def _code_sum(self, prev: torch.Tensor) -> torch.Tensor:
         """``[T, C]``: the summed level embeddings of previous-step codes ``[2R, T]``."""
         return torch.embedding(self.code_in, prev + self.in_offsets).sum(dim=0)
+
+
+class SamplerRun:
+    """One sequence sampled incrementally: :meth:`extend` takes the audio context rows of
+    the next steps and returns their codes, continuing the KV cache and the seeded uniform
+    stream, so feeding the rows in pieces gives the codes of one :meth:`FastSampler.sample`
+    over all of them. Rows before the current window are dropped: memory stays bounded."""
+
+    @torch.inference_mode()
+    def __init__(self, sampler: FastSampler, seed_codes: torch.Tensor | None,
+                 top_k: int | None, temperature: float, seed: int, use_cache: bool,
+                 carry: int, stats: SamplingStats) -> None:
+        self.s, self.top_k, self.temperature = sampler, top_k, temperature
+        self.use_cache, self.carry, self.stats = use_cache, carry, stats
+        levels = sampler.cfg.levels
+        self.n_seed = 0 if seed_codes is None else seed_codes.shape[1]
+        # Row t of the inputs: the summed embeddings of step t-1's codes (BOS before step 0).
+        prev = torch.full((levels, 1), sampler.bos, dtype=torch.long)
+        if self.n_seed:
+            prev = torch.cat([prev, seed_codes], dim=1)
+        self.inputs: list[torch.Tensor] = list(sampler._code_sum(prev).split(1))
+        self.audio: list[torch.Tensor] = []
+        self.offsets = sampler.in_offsets[:, 0].tolist()
+        self.base = 0  # the step of inputs[0] and audio[0]
+        self.rng = np.random.default_rng(seed)
+        self.steps = 0  # audio rows received
+        self.window, self.filled = 0, 0  # filled: cached window positions (0: none)
+
+    @torch.inference_mode()
+    def extend(self, audio_ctx: torch.Tensor) -> list[list[int]]:
+        """Codes (2R per step) of the sampled steps among the ``[n, (k+1)A]`` new rows."""
+        first = self.steps
+        self.audio.extend(audio_ctx.split(1))
+        self.steps += audio_ctx.shape[0]
+        todo = range(max(first, self.n_seed), self.steps)
+        levels = self.s.cfg.levels
+        draws = (self.rng.random(len(todo) * levels).tolist() if self.temperature > 0 and todo
+                 else [])
+        sampled = [self._step(t, draws, i * levels) for i, t in enumerate(todo)]
+        self._forget_before(self.window)
+        return sampled
+
+    def _step(self, t: int, draws: list[float], at: int) -> list[int]:
+        s, block, b = self.s, self.s.cfg.block_size, self.base
+        while t - self.window >= block:
+            self.window += block - self.carry
+            self.filled = 0
+        p = t - self.window
+        if self.filled == 0:
+            rows = slice(self.window - b, t + 1 - b)
+            state = s.trunk(torch.cat(self.inputs[rows]), torch.cat(self.audio[rows]), 0)
+            self.stats.prefills += 1
+        else:
+            state = s.trunk(self.inputs[t - b], self.audio[t - b], p)
+        self.filled = p + 1 if self.use_cache else 0
+        self.stats.peak_window = max(self.stats.peak_window, p + 1)
+        step = s.levels(state, self.top_k, self.temperature, draws, at)
+        rows = torch.tensor([c + o for c, o in zip(step, self.offsets, strict=True)])
+        self.inputs.append(torch.sum(torch.embedding(s.code_in, rows), dim=0, keepdim=True))
+        return step
+
+    def _forget_before(self, step: int) -> None:
+        drop = step - self.base
+        if drop > 0:
+            del self.inputs[:drop]
+            del self.audio[:drop]
+            self.base = step
 
 
 class _Draw:

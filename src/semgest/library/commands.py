@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from semgest.errors import SemgestError
+from semgest.errors import SemgestError, printable
 from semgest.library.authoring import phase_seconds
 from semgest.library.inventory import Clip, save_inventory
 from semgest.library.library import Library, load_library
@@ -16,7 +16,8 @@ from semgest.library.preview import gesture_strip, save_sheet
 def list_text(library: Library) -> str:
     """One line per gesture: identifier, label, hands, number of clips."""
     width = max((len(g.id) for g in library), default=2)
-    lines = [f"{g.id:<{width}}  {g.label}  ({g.hands}, {len(g.clips)} clips)" for g in library]
+    lines = [f"{g.id:<{width}}  {printable(g.label)}  ({g.hands}, {len(g.clips)} clips)"
+             for g in library]
     return "\n".join([*lines, f"{len(library)} gestures"])
 
 
@@ -33,7 +34,7 @@ def show_text(library: Library, gesture_id: str) -> str:
     lines.append("  clips:")
     for k, clip in enumerate(g.clips):
         lines.append(f"    [{k}] {_clip_line(library, g.id, k, clip)}")
-    return "\n".join(lines)
+    return "\n".join(printable(line) for line in lines)
 
 
 def _clip_line(library: Library, gesture_id: str, index: int, clip: Clip) -> str:

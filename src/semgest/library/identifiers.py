@@ -162,7 +162,44 @@ def assign_semantic_ids(inventory: Inventory, scheme: str = "semantic", *, seed:
 def assign_ids_in_folder(library: str | Path, scheme: str = "semantic", *,
                          seed: int = 0) -> Path:
     """``semgest library assign-ids DIR``: rewrite the folder's inventory with identifiers;
-    returns the inventory file written."""
+    returns the inventory file written. A YAML inventory keeps its comments, order and
+    layout (only each gesture's ``semantic_id`` changes); the file is replaced atomically,
+    and a folder that cannot be written is an error that leaves it as it was."""
     path = inventory_file(library)
     inventory = parse_inventory(read_document(path), path)
-    return save_inventory(assign_semantic_ids(inventory, scheme, seed=seed), path)
+    ids = [g.semantic_id for g in assign_semantic_ids(inventory, scheme, seed=seed).gestures]
+    try:
+        if path.suffix.lower() in (".yaml", ".yml"):
+            return _write_ids_keeping_comments(path, ids)
+        updated = [g.model_copy(update={"semantic_id": i})
+                   for g, i in zip(inventory.gestures, ids, strict=True)]
+        return save_inventory(inventory.model_copy(update={"gestures": updated}), path)
+    except OSError as exc:
+        raise SemgestError(f"cannot write the inventory ({exc.strerror or exc}); it is "
+                           "unchanged", path) from None
+
+
+def _write_ids_keeping_comments(path: Path, ids: list[str]) -> Path:
+    """Set ``semantic_id`` on each gesture of a YAML file by a round trip that keeps its
+    comments (ruamel.yaml)."""
+    import io
+
+    from ruamel.yaml import YAML
+
+    from semgest.io_utils import write_text_atomic
+    from semgest.library.inventory import read_text_document
+
+    yaml = YAML(typ="rt")
+    yaml.preserve_quotes = True
+    yaml.width = 100
+    document = yaml.load(read_text_document(path))
+    for entry, code in zip(document["gestures"], ids, strict=True):
+        if "semantic_id" in entry:
+            entry["semantic_id"] = code
+        else:  # after the id, where a reader looks for it
+            position = list(entry).index("id") + 1 if "id" in entry else len(entry)
+            entry.insert(position, "semantic_id", code)
+    out = io.StringIO()
+    yaml.dump(document, out)
+    write_text_atomic(path, out.getvalue())
+    return path

@@ -28,6 +28,7 @@ Every problem found on loading is reported at once, naming the gesture and the f
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Any, Literal
 
@@ -115,9 +116,34 @@ def inventory_file(path: str | Path) -> Path:
     raise SemgestError(f"no inventory here (looked for {', '.join(INVENTORY_NAMES)})", path)
 
 
+MAX_DOCUMENT_BYTES = 20_000_000
+MAX_NESTING = 100  # an inventory nests 4 deep; libyaml's C parser crashes past ~50,000
+_BRACKETS = re.compile(r"[^\[\]{}]+")
+
+
+def read_text_document(path: Path) -> str:
+    """A library file's text; missing, unreadable, too large or not UTF-8 is a
+    :class:`SemgestError` that names the file (and never shows its bytes)."""
+    try:
+        size = path.stat().st_size
+        if size > MAX_DOCUMENT_BYTES:
+            raise SemgestError(f"is {size} bytes, more than the {MAX_DOCUMENT_BYTES} a library "
+                               "file may be", path)
+        data = path.read_bytes()
+    except OSError as exc:
+        raise SemgestError(f"cannot be read ({exc.strerror or exc})", path) from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise SemgestError(f"not UTF-8 text (byte {exc.start})", path, f"line {line}") from None
+
+
 def read_document(path: Path) -> Any:
     """Parsed YAML or JSON; a syntax error names the file and the line."""
-    text = path.read_text(encoding="utf-8")
+    text = read_text_document(path)
+    if _flow_depth(text) > MAX_NESTING:
+        raise SemgestError(f"nested more than {MAX_NESTING} deep", path)
     try:
         if path.suffix == ".json":
             return json.loads(text)
@@ -130,6 +156,17 @@ def read_document(path: Path) -> Any:
         where = f"line {mark.line + 1}" if mark is not None else None
         raise SemgestError(f"not valid YAML: {getattr(exc, 'problem', exc)}", path,
                            where) from None
+    except RecursionError:
+        raise SemgestError("nested too deeply", path) from None
+
+
+def _flow_depth(text: str) -> int:
+    """The deepest nesting of ``[``/``{`` (quoted text counted too: an upper bound)."""
+    depth = deepest = 0
+    for ch in _BRACKETS.sub("", text):
+        depth = max(0, depth + (1 if ch in "[{" else -1))
+        deepest = max(deepest, depth)
+    return deepest
 
 
 def parse_inventory(data: Any, path: str | Path | None = None) -> Inventory:

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import difflib
+import os
+from collections.abc import Sequence
 from pathlib import Path
 
 from pydantic import ValidationError
 
-from semgest.errors import SemgestError
+from semgest.errors import SemgestError, printable
 from semgest.library.authoring import AuthoredClip, Variation, solve_clip, stroke_seconds
 from semgest.library.inventory import (
     Clip,
@@ -23,6 +25,13 @@ from semgest.motion.motion import Motion
 from semgest.motion.skeleton import Skeleton
 
 DEFAULT_LIBRARY = Path(__file__).parent / "default"
+# Folders outside a library that its clips may still name by absolute path (an imported
+# SeG copy kept where it is), separated by os.pathsep. Nothing else outside is read.
+TRUSTED_ROOTS_ENV = "SEMGEST_LIBRARY_ROOTS"
+
+
+def trusted_roots() -> list[Path]:
+    return [Path(p) for p in os.environ.get(TRUSTED_ROOTS_ENV, "").split(os.pathsep) if p]
 
 
 def default_library_path() -> Path:
@@ -46,10 +55,12 @@ def is_default_library(library) -> bool:
 class Library:
     """Gestures by identifier, their clips as Motion, and each clip's stroke (seconds)."""
 
-    def __init__(self, inventory: Inventory, folder: Path, path: Path | None = None):
+    def __init__(self, inventory: Inventory, folder: Path, path: Path | None = None,
+                 roots: Sequence[Path] = ()):
         self.inventory = inventory
         self.folder = Path(folder)
         self.path = path
+        self.roots = [Path(r) for r in roots] + trusted_roots()
         self._by_id = {g.id: g for g in inventory.gestures}
         self._authored: dict[str, dict[str, AuthoredClip]] = {}
         self._motions: dict[tuple[str, int], Motion] = {}
@@ -102,8 +113,7 @@ class Library:
     def clip_path(self, clip: Clip) -> Path:
         """Where a BVH clip or an authored keyframe file is (relative to the folder)."""
         name = clip.bvh if clip.bvh is not None else clip.authored.split("#")[0]
-        path = Path(name)
-        return path if path.is_absolute() else self.folder / path
+        return self._resolve(name)
 
     def authored_clip(self, clip: Clip) -> AuthoredClip:
         file, _, name = clip.authored.partition("#")
@@ -120,8 +130,21 @@ class Library:
         return self._authored[file]
 
     def _resolve(self, file: str) -> Path:
-        path = Path(file)
-        return path if path.is_absolute() else self.folder / path
+        """``file`` inside the library folder (or a trusted root, for an absolute path);
+        anything that resolves elsewhere, through ``..`` or a symlink, is refused."""
+        from semgest.io_utils import resolve_inside
+
+        if Path(file).is_absolute():
+            for root in self.roots:
+                try:
+                    return resolve_inside(root, file, "clip file")
+                except SemgestError:
+                    continue
+            raise SemgestError(
+                f"clip file {printable(file[:80])!r} is outside the library folder and every "
+                f"trusted root; if you trust this library (your own import-seg of a SeG copy), "
+                f"list that copy's folder in {TRUSTED_ROOTS_ENV}", self.folder)
+        return resolve_inside(self.folder, file, "clip file")
 
     def variation(self, clip: Clip) -> Variation:
         return Variation(mirror=clip.mirror, tempo=clip.tempo, amplitude=clip.amplitude)
@@ -200,7 +223,11 @@ def clip_problems(library: Library) -> list[str]:
         for c, clip in enumerate(gesture.clips):
             field = f"clips[{c}].{'bvh' if clip.bvh is not None else 'authored'}"
             where = f"gesture {gesture.id!r} (#{k + 1}), field {field}"
-            path = library.clip_path(clip)
+            try:
+                path = library.clip_path(clip)
+            except SemgestError as exc:
+                problems.append(f"{where}: {exc.reason}")
+                continue
             if not path.is_file():
                 problems.append(f"{where}: file not found: {path}")
                 continue
@@ -214,12 +241,16 @@ def clip_problems(library: Library) -> list[str]:
     return list(dict.fromkeys(problems))  # a bad shared file is reported once per clip line
 
 
-def load_library(path: str | Path | None = None, *, check_clips: bool = True) -> Library:
-    """Load and validate a library folder or inventory file (None: the shipped default)."""
+def load_library(path: str | Path | None = None, *, check_clips: bool = True,
+                 roots: Sequence[Path] = ()) -> Library:
+    """Load and validate a library folder or inventory file (None: the shipped default).
+
+    Clip files must lie inside the library's folder, or, named by absolute path, inside
+    one of ``roots`` or the folders of ``$SEMGEST_LIBRARY_ROOTS``."""
     file = inventory_file(DEFAULT_LIBRARY if path is None else path)
     data = read_document(file)
     inventory = parse_inventory(data, file)
-    library = Library(inventory, file.parent, file)
+    library = Library(inventory, file.parent, file, roots)
     problems = duplicate_problems(inventory)
     if check_clips:
         problems += clip_problems(library)

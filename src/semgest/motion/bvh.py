@@ -27,6 +27,15 @@ from semgest.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Skelet
 _KNOWN_CHANNELS = set(POSITION_CHANNELS) | set(ROTATION_CHANNELS)
 UNIT_SCALE = {"cm": 1.0, "m": 0.01}  # file units per centimetre
 
+# Limits, checked before the arrays they size are allocated. Real rigs have at most a few
+# hundred joints (faces included) nested a few dozen deep; capture runs at 24 to 480 fps.
+MAX_JOINTS = 1000
+MAX_DEPTH = 200
+MIN_FPS, MAX_FPS = 1.0, 1000.0
+MAX_FRAMES = 2_000_000  # over nine hours at 60 fps
+MAX_VALUES = 200_000_000  # frames x channels: 1.6 GB of float64
+MAX_ABS_VALUE = 1e7  # cm or degrees: 100 km, or 27,000 turns, is no motion
+
 
 def load_bvh(path: str | Path, units: str = "cm") -> Motion:
     """Read a BVH file into a :class:`Motion` (rotations as quaternions, centimetres).
@@ -77,8 +86,7 @@ def _frame_rate(frame_time: float) -> float:
     """1 / frame time, snapped to a whole rate when the file rounded it (0.016667 -> 60)."""
     fps = 1.0 / frame_time
     whole = round(fps)
-    # Never snap to 0: a frame time over 100 s is odd but valid, a rate of 0 is not.
-    return float(whole) if whole >= 1 and abs(fps - whole) < 0.01 else fps
+    return float(whole) if abs(fps - whole) < 0.01 else fps
 
 
 # -- hierarchy ------------------------------------------------------------------------------
@@ -122,6 +130,10 @@ def _parse_hierarchy(lines: list[str], path) -> tuple[Skeleton, int]:
                 fail(i, "JOINT inside an End Site")
             seen_root = True
             name = " ".join(tok[1:])
+            if len(names) >= MAX_JOINTS:
+                fail(i, f"more than {MAX_JOINTS} joints")
+            if len(stack) >= MAX_DEPTH:
+                fail(i, f"joints nested more than {MAX_DEPTH} deep")
             if name in names:
                 fail(i, f"duplicate joint name {name!r}")
             names.append(name)
@@ -151,8 +163,8 @@ def _parse_hierarchy(lines: list[str], path) -> tuple[Skeleton, int]:
                 off = [float(v) for v in tok[1:4]]
             except ValueError:
                 fail(i, f"OFFSET values are not numbers: {' '.join(tok[1:4])[:60]!r}")
-            if not all(map(math.isfinite, off)):
-                fail(i, "OFFSET needs three finite numbers")
+            if not all(math.isfinite(v) and abs(v) <= MAX_ABS_VALUE for v in off):
+                fail(i, f"OFFSET needs three finite numbers of at most {MAX_ABS_VALUE:g}")
             if stack[-1] == -2:
                 end_sites[stack[-2]] = np.array(off)
             else:
@@ -215,6 +227,9 @@ def _frame_count(value: str, where: str, path) -> int:
         raise MotionFormatError(msg, path, where) from None
     if n_frames < 0:
         raise MotionFormatError(f"negative frame count {n_frames}", path, where)
+    if n_frames > MAX_FRAMES:
+        raise MotionFormatError(f"{n_frames} frames, more than the {MAX_FRAMES} supported",
+                                path, where)
     return n_frames
 
 
@@ -228,11 +243,20 @@ def _frame_time(value: str, where: str, path) -> float:
         raise MotionFormatError(f"frame time must be positive, got {value[:40]!r}", path, where)
     if not math.isfinite(1.0 / frame_time):  # a denormal such as 1e-320
         raise MotionFormatError(f"frame time {value[:40]!r} is too small", path, where)
+    fps = 1.0 / frame_time
+    if not MIN_FPS - 0.01 <= fps <= MAX_FPS + 0.01:
+        raise MotionFormatError(
+            f"frame time {value[:40]} s is a frame rate of {fps:.3g} fps; "
+            f"supported: {MIN_FPS:g} to {MAX_FPS:g} fps", path, where)
     return frame_time
 
 
 def _parse_frames(lines: list[str], start: int, n_frames: int, n_channels: int, path):
     """The frame lines from ``start`` on as ``[n_frames, n_channels]`` finite floats."""
+    if n_frames * n_channels > MAX_VALUES:
+        raise MotionFormatError(
+            f"{n_frames} frames of {n_channels} channels is more than {MAX_VALUES} values",
+            path, f"line {start}")
     rows = [i for i in range(start, len(lines)) if lines[i].strip()]
     values = None
     if len(rows) == n_frames:
@@ -246,6 +270,11 @@ def _parse_frames(lines: list[str], start: int, n_frames: int, n_channels: int, 
             path,
             f"line {rows[row] + 1}",
         )
+    if values.size and np.abs(values).max() > MAX_ABS_VALUE:
+        row, col = np.argwhere(np.abs(values) > MAX_ABS_VALUE)[0]
+        raise MotionFormatError(
+            f"value {values[row, col]:g} in channel {col + 1} is out of range "
+            f"(at most {MAX_ABS_VALUE:g} cm or degrees)", path, f"line {rows[row] + 1}")
     return values
 
 
@@ -376,28 +405,32 @@ def format_bvh(motion: Motion, precision: int = 6, units: str = "cm") -> str:
     def fmt(v) -> str:
         return " ".join(f"{x:.{precision}f}" for x in v)
 
-    def emit(k: int, depth: int) -> None:
+    def joint_lines(k: int, depth: int) -> list[str]:
         pad = "  " * depth
-        written.append(k)
-        out.append(f"{pad}{'ROOT' if depth == 0 else 'JOINT'} {skel.names[k]}")
-        out.append(pad + "{")
-        out.append(f"{pad}  OFFSET {fmt(offsets[k])}")
         chans = skel.channels[k]
-        out.append(f"{pad}  CHANNELS {len(chans)}" + "".join(" " + c for c in chans))
-        for c in children[k]:
-            emit(c, depth + 1)
-        if k in skel.end_sites:
-            out.extend(
-                [
-                    f"{pad}  End Site",
-                    pad + "  {",
-                    f"{pad}    OFFSET {fmt(skel.end_sites[k] * scale)}",
-                    pad + "  }",
-                ]
-            )
-        out.append(pad + "}")
+        return [f"{pad}{'ROOT' if depth == 0 else 'JOINT'} {skel.names[k]}", pad + "{",
+                f"{pad}  OFFSET {fmt(offsets[k])}",
+                f"{pad}  CHANNELS {len(chans)}" + "".join(" " + c for c in chans)]
 
-    emit(0, 0)
+    def closing_lines(k: int, depth: int) -> list[str]:
+        pad = "  " * depth
+        end = []
+        if k in skel.end_sites:
+            end = [f"{pad}  End Site", pad + "  {",
+                   f"{pad}    OFFSET {fmt(skel.end_sites[k] * scale)}", pad + "  }"]
+        return [*end, pad + "}"]
+
+    # Depth-first with an explicit stack: a deep chain must not exhaust Python's recursion.
+    stack: list[tuple[int, int, bool]] = [(0, 0, False)]  # (joint, depth, children done)
+    while stack:
+        k, depth, done = stack.pop()
+        if done:
+            out.extend(closing_lines(k, depth))
+            continue
+        written.append(k)
+        out.extend(joint_lines(k, depth))
+        stack.append((k, depth, True))
+        stack.extend((c, depth + 1, False) for c in reversed(children[k]))
     out += ["MOTION", f"Frames: {motion.num_frames}", f"Frame Time: {1.0 / motion.fps:.8f}"]
     values = _columns_in_joint_order(motion_to_channels(motion, scale), skel, written)
     row_fmt = " ".join([f"%.{precision}f"] * values.shape[1])

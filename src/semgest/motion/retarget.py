@@ -26,7 +26,10 @@ positions never depend on twist: only the local rotations written out do.
 
 from __future__ import annotations
 
+import math
 import re
+import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -367,18 +370,69 @@ def load_smplx_npz(path: str | Path) -> Motion:
     return Motion(skeleton, fps, root, rotations)
 
 
+MAX_NPZ_MEMBER_BYTES = 2_000_000_000  # hours of SMPL-X poses at 60 fps
+MAX_NPZ_MEMBERS = 64
+
+
 def _open_npz(path: Path):
+    """The archive, opened only after its declared sizes were checked: a zip's members
+    are inflated on reading, so a small file may hold a bomb of many gigabytes."""
     try:
-        data = np.load(path, allow_pickle=False)
+        with zipfile.ZipFile(path) as archive:
+            members = archive.infolist()
     except FileNotFoundError:
         raise MotionFormatError("file not found", path) from None
     except IsADirectoryError:
         raise MotionFormatError("is a directory, expected an .npz file", path) from None
-    except (OSError, ValueError, EOFError) as exc:
+    except (OSError, zipfile.BadZipFile, ValueError, EOFError) as exc:
+        raise MotionFormatError(f"not a readable .npz archive ({exc})", path) from None
+    if len(members) > MAX_NPZ_MEMBERS:
+        raise MotionFormatError(f"{len(members)} arrays, more than {MAX_NPZ_MEMBERS}", path)
+    for member in members:
+        if member.file_size > MAX_NPZ_MEMBER_BYTES:
+            raise MotionFormatError(
+                f"array {member.filename[:60]!r} declares {member.file_size} bytes, "
+                f"more than {MAX_NPZ_MEMBER_BYTES}", path)
+    _check_array_headers(path, members)
+    try:
+        data = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise MotionFormatError(f"not a readable .npz file ({exc})", path) from None
     if not isinstance(data, np.lib.npyio.NpzFile):
         raise MotionFormatError("is a single .npy array, expected an .npz archive", path)
     return data
+
+
+def _check_array_headers(path: Path, members: list[zipfile.ZipInfo]) -> None:
+    """Each ``.npy`` member's header declares no more data than the member holds (numpy
+    allocates the declared shape before reading)."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            for member in members:
+                if not member.filename.endswith(".npy"):
+                    continue
+                with archive.open(member) as stream:
+                    shape, dtype = _npy_header(stream)
+                declared = math.prod(shape) * dtype.itemsize
+                if not dtype.hasobject and declared > member.file_size:
+                    raise MotionFormatError(
+                        f"array {member.filename[:60]!r} declares shape {shape[:4]}, more "
+                        "data than it holds (damaged file?)", path)
+    except MotionFormatError:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error,
+            NotImplementedError, RuntimeError) as exc:
+        raise MotionFormatError(f"not a readable .npz file ({exc})", path) from None
+
+
+def _npy_header(stream) -> tuple[tuple[int, ...], np.dtype]:
+    readers = {(1, 0): np.lib.format.read_array_header_1_0,
+               (2, 0): np.lib.format.read_array_header_2_0}
+    version = np.lib.format.read_magic(stream)
+    if version not in readers:
+        raise ValueError(f".npy format version {version} is not supported")
+    shape, _, dtype = readers[version](stream)
+    return shape, dtype
 
 
 def _array(data, key: str, path: Path) -> np.ndarray:
@@ -388,6 +442,9 @@ def _array(data, key: str, path: Path) -> np.ndarray:
         )
     try:
         arr = np.asarray(data[key], dtype=np.float64)
+    except (OSError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
+        raise MotionFormatError(f"{key!r} cannot be read (damaged archive: {exc})", path,
+                                f"key {key!r}") from None
     except (ValueError, TypeError) as exc:
         raise MotionFormatError(f"{key!r} is not numeric ({exc})", path, f"key {key!r}") from None
     if not np.all(np.isfinite(arr)):

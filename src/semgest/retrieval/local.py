@@ -336,6 +336,7 @@ def merged_model(model, adapter_dir: Path, base_folder: Path | None):
     hash of the base, the adapter's files, the dtype and the torch/transformers/peft
     versions, so later loads need neither peft nor a merge: the very same float32 values
     are copied in."""
+    adapter_dir = check_adapter_folder(adapter_dir)
     key = path = None
     if base_folder is not None and derived_caching():
         key = fingerprint("merged-v1", base_fingerprint(base_folder),
@@ -346,12 +347,97 @@ def merged_model(model, adapter_dir: Path, base_folder: Path | None):
             return model.requires_grad_(False)  # as peft leaves a merged model
     from peft import PeftModel
 
-    merged = PeftModel.from_pretrained(model, str(adapter_dir)).eval().merge_and_unload()
+    try:  # a checked local folder: peft reads its two files and never asks a hub
+        merged = PeftModel.from_pretrained(model, str(adapter_dir)).eval().merge_and_unload()
+    except (ValueError, KeyError, TypeError, RuntimeError, OSError, AttributeError) as exc:
+        raise SemgestError(f"the adapter does not fit the base model ({str(exc)[:200]})",
+                           adapter_dir) from None
     if key is not None:
         changed = changed_tensors(merged, base_folder / "model.safetensors")
         if changed is not None:
             write_tensors(path, changed, key)
     return merged
+
+
+ADAPTER_CONFIG = "adapter_config.json"
+ADAPTER_WEIGHTS = "adapter_model.safetensors"
+PICKLE_SUFFIXES = (".bin", ".pt", ".pth", ".ckpt", ".pkl", ".pickle")
+MAX_LORA_RANK = 1024
+MAX_ADAPTER_BYTES = 2_000_000_000
+
+
+def check_adapter_folder(adapter_dir) -> Path:
+    """``adapter_dir`` as a path, once it is known to be a local LoRA adapter folder that
+    peft can read without a hub or a pickle: ``adapter_config.json`` (a LoRA config of a
+    sane rank) and a complete, finite ``adapter_model.safetensors`` inside the folder.
+    Every problem, including pickle-only weights, is a :class:`SemgestError`."""
+    from semgest.config_io import read_json_file
+    from semgest.io_utils import resolve_inside
+
+    folder = Path(adapter_dir)
+    if not folder.is_dir():
+        raise SemgestError("adapter folder not found (adapters load from a local folder "
+                           "only, never from a hub)", folder)
+    weights = folder / ADAPTER_WEIGHTS
+    if not weights.is_file():
+        pickles = sorted(p.name for p in folder.iterdir() if p.suffix.lower() in PICKLE_SUFFIXES)
+        if pickles:
+            raise SemgestError(
+                f"the adapter's weights are a pickle ({pickles[0][:60]}), which is never "
+                f"loaded: convert it once, where you trust it, to {ADAPTER_WEIGHTS} (peft: "
+                "PeftModel.from_pretrained(base, folder).save_pretrained(out, "
+                "safe_serialization=True))", folder)
+        raise SemgestError(f"not an adapter folder (no {ADAPTER_WEIGHTS})", folder)
+    config = read_json_file(resolve_inside(folder, ADAPTER_CONFIG, "adapter config"),
+                            shown_as=folder / ADAPTER_CONFIG) \
+        if (folder / ADAPTER_CONFIG).is_file() else None
+    if config is None:
+        raise SemgestError(f"not an adapter folder (no {ADAPTER_CONFIG})", folder)
+    _check_lora_config(config, folder / ADAPTER_CONFIG)
+    _check_adapter_weights(resolve_inside(folder, ADAPTER_WEIGHTS, "adapter weights"), weights)
+    return folder
+
+
+def _check_lora_config(config, path: Path) -> None:
+    if not isinstance(config, dict):
+        raise SemgestError("expected a JSON object", path)
+    if config.get("peft_type") != "LORA":
+        raise SemgestError(f"not a LoRA adapter (peft_type {str(config.get('peft_type'))[:40]!r})",
+                           path)
+    rank = config.get("r")
+    if isinstance(rank, bool) or not isinstance(rank, int) or not 0 < rank <= MAX_LORA_RANK:
+        raise SemgestError(f"LoRA rank 'r' must be a whole number from 1 to {MAX_LORA_RANK}, "
+                           f"got {str(rank)[:40]}", path)
+    alpha = config.get("lora_alpha", rank)
+    if isinstance(alpha, bool) or not isinstance(alpha, int | float) or \
+            not abs(alpha) <= 1e6:
+        raise SemgestError(f"'lora_alpha' must be a number, got {str(alpha)[:40]}", path)
+    targets = config.get("target_modules")
+    if not isinstance(targets, str | list) or not targets:
+        raise SemgestError("'target_modules' must name the layers the adapter changes", path)
+
+
+def _check_adapter_weights(resolved: Path, shown: Path) -> None:
+    """The safetensors file is complete (its header fits the file) and finite."""
+    import torch
+    from safetensors import safe_open
+
+    size = resolved.stat().st_size
+    if size > MAX_ADAPTER_BYTES:
+        raise SemgestError(f"is {size} bytes, larger than any LoRA adapter", shown)
+    try:
+        with safe_open(str(resolved), framework="pt") as weights:
+            names = list(weights.keys())
+            for name in names:
+                tensor = weights.get_tensor(name)
+                if tensor.is_floating_point() and not torch.isfinite(tensor).all():
+                    raise SemgestError(f"tensor {name[:80]!r} holds NaN or infinite values",
+                                       shown)
+    except SemgestError:
+        raise
+    except Exception as exc:  # safetensors raises its own types on truncated files
+        raise SemgestError(f"not a complete safetensors file ({str(exc)[:200]})",
+                           shown) from None
 
 
 def changed_tensors(model, base_file: Path) -> dict | None:

@@ -215,10 +215,12 @@ def default_adapter_dir() -> Path | None:
 
 def _adapter_state(model_dir) -> dict:
     from semgest.retrieval.finetune import read_adapter_state
+    from semgest.retrieval.local import check_adapter_folder
 
     if model_dir is None:
         raise SemgestError("--mode finetuned needs --model DIR (from semgest train retriever)")
-    return read_adapter_state(model_dir)
+    # A damaged, pickled or hub-named adapter fails here, before the LLM loads.
+    return read_adapter_state(check_adapter_folder(model_dir))
 
 
 def cached_catalog(library, scheme: str = "semantic") -> Catalog:

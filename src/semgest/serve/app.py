@@ -4,23 +4,29 @@
 that our TTS speaks first) and answers ``202`` with the job's id; ``GET /api/jobs/{id}``
 reports its progress; ``GET /api/jobs/{id}/files/{name}`` serves its results. Every error
 is a JSON object ``{"error": "..."}`` with a 4xx (or 5xx) status, never a traceback.
+
+``WS /api/live``: the client sends ``{"text": "..."}``; the server streams JSON messages as
+our TTS speaks it (:mod:`semgest.live.output`): a ``header`` (skeleton, fps), then per
+sentence a ``speech`` message (words, WAV in base64) followed by ``frames`` messages, and an
+``end`` (or ``error``) message.
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import importlib.resources
 import ipaddress
 import logging
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable, Iterable
 from pathlib import Path
 from typing import Any
 
 import uvicorn
-from fastapi import FastAPI, Request
+from fastapi import FastAPI, Request, WebSocket, WebSocketDisconnect
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
-from starlette.concurrency import run_in_threadpool
+from starlette.concurrency import iterate_in_threadpool, run_in_threadpool
 from starlette.datastructures import FormData, UploadFile
 from starlette.exceptions import HTTPException
 
@@ -39,6 +45,7 @@ from semgest.serve.jobs import (
 )
 
 log = logging.getLogger("semgest.serve")
+LiveSource = Callable[[str], Iterable[dict]]
 
 MB = 1024 * 1024
 # Accepted uploads: the saved file's suffix comes from these tables, never its name.
@@ -86,11 +93,12 @@ class BodyLimit:
 def create_app(synthesizer_factory: SynthesizerFactory, results_dir: str | Path, *,
                max_queue: int = 4, max_upload_mb: float = 50, max_text_chars: int = 5000,
                max_audio_s: float = 600, speak: Speaker | None = None, video: bool = True,
-               viewer: bool = True) -> FastAPI:
+               viewer: bool = True, live: LiveSource | None = None) -> FastAPI:
     """The app. ``synthesizer_factory()`` is called once, in the worker thread, and returns
     an object with ``synthesize(audio, transcript, text=, words=)`` whose result has
     ``save(folder, video=, viewer=)`` (a :class:`semgest.Synthesizer`, or a fake in tests).
-    ``speak(text, wav_path)`` turns text into speech (default: our TTS)."""
+    ``speak(text, wav_path)`` turns text into speech (default: our TTS); ``live(text)``
+    yields the messages of ``/api/live`` (None: live mode is off)."""
     _make_results_folder(Path(results_dir))
     jobs = JobQueue(synthesizer_factory, results_dir, max_queue=max_queue,
                     speak=speak or _default_speaker, video=video, viewer=viewer)
@@ -122,6 +130,30 @@ def create_app(synthesizer_factory: SynthesizerFactory, results_dir: str | Path,
     @app.get("/", response_class=HTMLResponse, include_in_schema=False)
     async def upload_page() -> HTMLResponse:
         return HTMLResponse(page, headers={"Cache-Control": "no-cache"})
+
+    @app.websocket("/api/live")
+    async def live_stream(socket: WebSocket) -> None:
+        await socket.accept()
+        try:
+            request = await socket.receive_json()
+            text = request.get("text") if isinstance(request, dict) else None
+            if live is None:
+                raise SemgestError("live mode is not available on this server")
+            if not isinstance(text, str) or not text.strip():
+                raise SemgestError("send {\"text\": \"...\"} with the words to speak")
+            if len(text) > max_text_chars:
+                raise SemgestError(f"the text is longer than {max_text_chars} characters")
+            async for message in iterate_in_threadpool(iter(live(text))):
+                await socket.send_json(message)
+        except WebSocketDisconnect:
+            return
+        except (SemgestError, ValueError) as exc:
+            await socket.send_json({"type": "error", "error": str(exc)})
+        except Exception as exc:  # the client gets a message, the log the traceback
+            log.exception("live stream failed")
+            await socket.send_json({"type": "error", "error": f"internal error: "
+                                                              f"{type(exc).__name__}"})
+        await socket.close()
 
     @app.get("/api/health")
     async def health() -> dict[str, Any]:
@@ -342,16 +374,23 @@ def run(host: str = "127.0.0.1", port: int = 8000, results_dir: str | Path = "se
         log_level: str = "info") -> None:
     """``semgest serve``: load the models in the background and serve the app with uvicorn
     until interrupted. Listens on localhost unless ``host`` says otherwise."""
+    @functools.lru_cache(maxsize=1)  # one set of models for the jobs and the live stream
     def load_synthesizer():
         from semgest.api import Synthesizer  # the heavy import happens in the worker thread
 
         return Synthesizer.load(model, library)
 
+    def live(text: str):
+        from semgest.live.output import live_messages
+
+        synthesizer = load_synthesizer()
+        return live_messages(synthesizer.models, text, synthesizer.options)
+
     if not is_loopback(host):
         log.warning("serving on %s: anyone who can reach this address can use the app "
                     "(there is no login)", host)
     app = create_app(load_synthesizer, results_dir, max_queue=max_queue,
-                     max_upload_mb=max_upload_mb, video=video)
+                     max_upload_mb=max_upload_mb, video=video, live=live)
     print(f"semgest: serving http://{host}:{port}/ (results in {Path(results_dir).resolve()})",
           flush=True)
     uvicorn.run(app, host=host, port=port, log_level=log_level)

@@ -18,7 +18,8 @@ import torch
 
 from semgest.config_io import CONFIG_FILE, load_weights, read_model_config, save_weights
 from semgest.errors import SemgestError
-from semgest.io_utils import write_text_atomic
+from semgest.io_utils import resolve_inside, write_text_atomic
+from semgest.motion.bvh import MAX_JOINTS
 from semgest.motion.features import (
     ROOT_DIMS,
     FeatureStats,
@@ -148,12 +149,21 @@ class GestureTokenizer:
     def from_pretrained(cls, directory: str | Path) -> GestureTokenizer:
         directory = Path(directory)
         meta = read_config(directory)
+        config_path = directory / CONFIG_FILE
         try:
             config = TokenizerConfig.from_dict(meta["config"])
+            if len(meta["skeleton"]["names"]) > MAX_JOINTS:
+                raise ValueError(f"more than {MAX_JOINTS} joints")
             skeleton = skeleton_from_json(meta["skeleton"])
-        except (KeyError, TypeError, ValueError) as exc:
-            raise SemgestError(f"bad tokenizer config ({exc})", directory / CONFIG_FILE) from None
-        tok = cls(config, skeleton, FeatureStats.load(directory / STATS_FILE))
+        except SemgestError as exc:
+            raise SemgestError(exc.reason, config_path) from None
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+            raise SemgestError(f"bad tokenizer config ({str(exc)[:200]})", config_path) from None
+        stats = FeatureStats.load(resolve_inside(directory, STATS_FILE, "statistics file"))
+        if not (np.isfinite(stats.mean).all() and np.isfinite(stats.std).all()):
+            raise SemgestError("feature statistics hold NaN or infinite values",
+                               directory / STATS_FILE)
+        tok = cls(config, skeleton, stats)
         load_weights(tok.model, directory / WEIGHTS_FILE)
         return tok
 

@@ -1,0 +1,59 @@
+"""Fuzz fixtures: the tally table at the end of a run, bounded memory, tiny models."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from fuzz_tools import MAX_RSS_GB, TALLY, peak_rss_gb
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+
+def pytest_terminal_summary(terminalreporter):
+    if not TALLY:
+        return
+    cols = ("tried", "clean errors", "accepted", "crashes", "hangs")
+    terminalreporter.write_line("")
+    terminalreporter.write_line("fuzz: " + " | ".join(["reader", *cols]))
+    for reader in sorted(TALLY):
+        row = [str(TALLY[reader][c]) for c in cols]
+        terminalreporter.write_line("fuzz: " + " | ".join([reader, *row]))
+    terminalreporter.write_line(f"fuzz: peak RSS {peak_rss_gb():.2f} GB")
+
+
+@pytest.fixture(autouse=True)
+def _bounded_memory():
+    yield
+    assert peak_rss_gb() < MAX_RSS_GB, f"peak RSS {peak_rss_gb():.2f} GB"
+
+
+# -- tiny models --------------------------------------------------------------------------
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tokenizer"))
+
+
+@pytest.fixture(scope="session")
+def tiny_models(tmp_path_factory) -> Path:
+    """An untrained tiny tokenizer and generator saved under one folder."""
+    from tokenizer_fakes import synthetic_motion
+
+    from semgest.generator import GestureGenerator, get_preset
+    from semgest.generator.config import GeneratorConfig
+    from semgest.motion.features import FeatureStats, motion_to_features
+    from semgest.tokenizer import GestureTokenizer
+    from semgest.tokenizer import get_preset as tokenizer_preset
+
+    root = tmp_path_factory.mktemp("models")
+    torch.manual_seed(0)
+    motion = synthetic_motion(120)
+    stats = FeatureStats.fit([motion_to_features(motion)[0]])
+    tok = GestureTokenizer(tokenizer_preset("tiny").model, motion.skeleton, stats)
+    tok.save_pretrained(root / "tokenizer")
+    t = tok.config
+    cfg = GeneratorConfig(**{**get_preset("tiny").model.to_dict(), "codebooks": t.num_quantizers,
+                             "codebook_size": t.codebook_size, "downsample": t.downsample,
+                             "fps": t.fps})
+    GestureGenerator(cfg).save_pretrained(root / "generator")
+    return root

@@ -19,6 +19,7 @@ import torch
 
 from semgest.retrieval.corpus import examples_for
 from semgest.retrieval.retriever import LocalRetriever, resolve_library
+from semgest.threads import set_threads
 
 
 def sentences_of(words: int, lib) -> list[str]:
@@ -39,7 +40,7 @@ def timed(fn):
 
 
 def main():
-    torch.set_num_threads(1)
+    set_threads()
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     new_dir = args[0] if args else "runs/retriever-v2"
     old_dir = args[1] if len(args) > 1 else "runs/retriever-default"

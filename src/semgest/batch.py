@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from semgest.errors import SemgestError
+from semgest.threads import set_threads
 
 AUDIO_SUFFIXES = (".wav", ".flac", ".ogg", ".mp3")
 TRANSCRIPT_SUFFIXES = (".TextGrid", ".words.json", ".json", ".srt", ".vtt", ".txt")
@@ -75,12 +76,10 @@ _worker = {}
 
 def _load_worker(model_dir, library, options, video: bool, viewer: bool,
                  threads: int | None = None) -> None:
-    import torch
-
     from semgest.api import Synthesizer
 
     if threads:
-        torch.set_num_threads(threads)  # the worker processes share the cores
+        set_threads(threads)  # the worker processes share the cores
     _worker.update(synth=Synthesizer.load(model_dir, library, options=options),
                    video=video, viewer=viewer)
 

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from semgest.errors import SemgestError, printable
+from semgest.threads import THREADS_ENV, configured_threads
 
 # the rigs of semgest.motion.rigs.RIG_NAMES, listed here so --help needs no imports
 RIG_CHOICES = ["default", "mixamo", "ue5", "unity-humanoid", "smplx"]
@@ -727,6 +728,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Speech to rhythmic, semantically meaningful full-body gesture animation.",
     )
     parser.add_argument("--version", action="version", version=_version())
+    parser.add_argument("--threads", type=int, metavar="N",
+                        help="CPU threads for torch (default $SEMGEST_THREADS, else 1)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     _add_synthesis_commands(sub)
     _add_edit_command(sub)
@@ -846,6 +849,8 @@ def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
     args = build_parser().parse_args(argv)
     try:
+        if args.threads is not None:  # read where torch starts (semgest.threads)
+            os.environ[THREADS_ENV] = str(configured_threads(args.threads))
         status = args.func(args)
         sys.stdout.flush()
     except SemgestError as exc:

@@ -9,6 +9,9 @@ from edit_fakes import GESTURE, PASTE_AT, paste, tiny_tokenizer, wobble
 
 from semgest.library import load_library
 from semgest.motion import save_bvh
+from synthesis_fixtures import model_dir, models, speech
+
+__all__ = ["model_dir", "models", "speech"]  # the synthesis fixtures, for test_edit_result
 
 
 @pytest.fixture(scope="session")

@@ -2,9 +2,8 @@
 
 1. The transcript is synthesised with :mod:`semgest.audio.tts`, which knows exactly when
    each of its words is said. By default the reference voice is espeak-ng's library,
-   phrase by phrase (~0.2 s of CPU per minute of speech, where piper's neural voice takes
-   ~7 s: the cost of alignment was its synthesis); piper (``engine="piper"``) is the
-   fallback, and was the default until it became the bottleneck.
+   phrase by phrase, far cheaper than piper's neural voice (``engine="piper"``), the
+   fallback (figures in docs/decisions.md).
 2. Both recordings become frames of spectral features (log energy, MFCC 1-8 for piper,
    1-5 for espeak, whose formant spectra match real voices only coarsely, and their
    deltas at half weight, 20 ms hop), each normalised per utterance (mean 0, std 1 per
@@ -14,7 +13,7 @@
    the speaker wherever they like, and silence matches silence too cheaply to anchor
    anything. Word starts and ends therefore land on speech, never inside a pause.
 4. Dynamic time warping (a numba kernel equal, value for value, to
-   :func:`librosa.sequence.dtw` with our steps, but ~4x faster and free of the GIL)
+   :func:`librosa.sequence.dtw` with our steps, but faster and free of the GIL)
    aligns the two in blocks of :data:`BLOCK_S` of synthetic speech against a window of
    the real one, each block starting where the previous one's path left off and free to
    end anywhere, so memory stays bounded however long the recording is: 17 bytes per

@@ -28,7 +28,6 @@ def similar_command(gesture_id: str, base_spec: str, *, library: str | Path | No
     of ``library``); ``centre`` moves the gesture's latent from the library's domain to the
     base's. ``variant`` is a clip's position or name (a string of digits is a position).
     """
-    import torch
 
     from semgest.edit.similar import (
         add_matches_as_variants,
@@ -42,9 +41,10 @@ def similar_command(gesture_id: str, base_spec: str, *, library: str | Path | No
         search,
     )
     from semgest.library import load_library
+    from semgest.threads import ensure_threads
     from semgest.tokenizer import GestureTokenizer
 
-    torch.set_num_threads(1)
+    ensure_threads()
     if top is None and threshold is None:
         top = DEFAULT_TOP
     lib = load_library(library)

@@ -1,4 +1,4 @@
-"""Editing a synthesis result (issue 10): swap, remove or add semantic gestures.
+"""Editing a synthesis result: swap, remove or add semantic gestures.
 
 A result folder keeps the generator's rhythmic tokens (``tokens.json``) and the timeline,
 so an edit re-runs only the merge and the decode (no generation, no retrieval) and then

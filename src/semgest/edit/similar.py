@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -25,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from semgest.cache import cache_root
 from semgest.errors import SemgestError
 from semgest.library.library import Library
 from semgest.library.tokens import STROKE_SECONDS, stroke_window, tokenizer_fingerprint
@@ -201,8 +201,7 @@ def encode_base(tokenizer, spec: str, *, cache_dir: str | Path | None = None,
 
 
 def default_cache_dir() -> Path:
-    root = os.environ.get("SEMGEST_CACHE") or Path.home() / ".cache" / "semgest"
-    return Path(root) / "motion-base"
+    return cache_root() / "motion-base"
 
 
 def _cache_name(path: Path) -> str:

@@ -14,8 +14,16 @@ from typing import Any
 import numpy as np
 
 from semgest.errors import SemgestError
+from semgest.eval.metrics import joint_speed, motion_beats
+from semgest.eval.motion_stats import compare_statistics, statistics_table
 from semgest.io_utils import write_text_atomic
 
+SYSTEM_LABELS = {
+    "ground_truth": "GT",
+    "ours": "Ours",
+    "ours_no_semantic": "Ours (w/o semantic alignment)",
+    "ours_naive_indexer": "Ours (w/ naive indexer)",
+}
 PLOT_LABELS = {"ground_truth": "GT", "ours": "Ours", "ours_no_semantic": "Ours\nw/o sem.",
                "ours_naive_indexer": "Ours\nnaive ids"}
 COLUMNS = (("fgd", "FGD ↓"), ("sc", "SC ↑"), ("beat_align", "BeatAlign ↑"),
@@ -42,8 +50,6 @@ def fmt(cell: dict[str, Any] | None, runs: int) -> str:
 
 
 def markdown_table(result: dict[str, Any]) -> str:
-    from semgest.eval.synth_eval import SYSTEM_LABELS
-
     lines = ["| System | " + " | ".join(c[1] for c in COLUMNS) + " |",
              "|---|" + "---:|" * len(COLUMNS)]
     for system, row in result["table"].items():
@@ -65,8 +71,6 @@ def encoder_note(kind: str, info: dict[str, Any] | None) -> str:
 
 
 def omitted_notes(result: dict[str, Any]) -> list[str]:
-    from semgest.eval.synth_eval import SYSTEM_LABELS
-
     return [f"- **{SYSTEM_LABELS.get(system, system)}: not in the table.** {why}."
             for system, why in (result.get("omitted") or {}).items()]
 
@@ -92,9 +96,6 @@ def plot_metrics(result: dict[str, Any], path: Path) -> Path:
 
 
 def plot_beats(item, motions: dict[str, Any], path: Path, seconds: float = 12.0) -> Path:
-    from semgest.eval.metrics import joint_speed, motion_beats
-    from semgest.eval.synth_eval import SYSTEM_LABELS
-
     plt = _pyplot()
     beats = item.audio_beat_times()
     fig, axes = plt.subplots(len(motions), 1, figsize=(10, 1.8 * len(motions) + 0.6),
@@ -121,8 +122,6 @@ def plot_beats(item, motions: dict[str, Any], path: Path, seconds: float = 12.0)
 def motion_statistics_section(result: dict[str, Any]) -> list[str]:
     """How lifelike each system moves (:mod:`semgest.eval.motion_stats`), mean over items
     and runs, each beside the ground truth when the data has it."""
-    from semgest.eval.motion_stats import compare_statistics, statistics_table
-
     stats = result.get("motion_statistics") or {}
     reference = stats.get("ground_truth")
     lines = []

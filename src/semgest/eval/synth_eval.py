@@ -46,6 +46,9 @@ import numpy as np
 from semgest.audio.transcript import Words, split_sentences
 from semgest.errors import SemgestError
 from semgest.eval.metrics import beat_align, kinematic_stats, l1_diversity
+from semgest.eval.motion_stats import motion_statistics
+from semgest.eval.report import SYSTEM_LABELS as SYSTEM_LABELS
+from semgest.eval.report import write_report
 from semgest.motion.motion import Motion
 
 MIN_SEGMENT_S = 0.5
@@ -54,12 +57,6 @@ SYSTEMS: dict[str, dict[str, Any]] = {
     "ours": {"semantic": True, "id_scheme": "semantic"},
     "ours_no_semantic": {"semantic": False, "id_scheme": "semantic"},
     "ours_naive_indexer": {"semantic": True, "id_scheme": "naive"},
-}
-SYSTEM_LABELS = {
-    "ground_truth": "GT",
-    "ours": "Ours",
-    "ours_no_semantic": "Ours (w/o semantic alignment)",
-    "ours_naive_indexer": "Ours (w/ naive indexer)",
 }
 NAIVE_SYSTEM = "ours_naive_indexer"
 METRICS = ("fgd", "sc", "beat_align", "l1_diversity")
@@ -291,8 +288,6 @@ def mean_motion_statistics(motions: Sequence[Motion], beat_align_per_motion: Seq
                            ) -> dict[str, float]:
     """:mod:`semgest.eval.motion_stats` of each motion, averaged over the items; BeatAlign
     is the one already computed for the table (same beats, the report's sigma)."""
-    from semgest.eval.motion_stats import motion_statistics
-
     stats = [{**motion_statistics(m), "beat_align": b}
              for m, b in zip(motions, beat_align_per_motion, strict=True)]
     return {name: float(np.nanmean([s[name] for s in stats])) for name in stats[0]}
@@ -419,8 +414,6 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
                               for name, rs in per_run.items() if rs},
     }
     if out_dir is not None:
-        from semgest.eval.report import write_report
-
         if has_gt:
             examples = {"ground_truth": items[0].motion, **examples}
         result["report"] = str(write_report(result, out_dir, example_item=items[0],

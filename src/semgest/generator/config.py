@@ -69,8 +69,7 @@ class GeneratorTrainConfig(BaseTrainConfig):
     log_every: int = 10
     # Every this many steps the dev clips' teacher-forced loss is logged and the model with
     # the lowest so far is kept in ``best_dev/`` (0: neither). The run still exports its
-    # last step: teacher-forced loss does not see stroke timing (on the small old demo
-    # corpus its minimum came long before the model timed its strokes; issue 7's note).
+    # last step: teacher-forced loss does not see stroke timing (docs/decisions.md).
     eval_every: int = 250
 
 

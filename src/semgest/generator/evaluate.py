@@ -26,9 +26,22 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from semgest.audio.beats import audio_beats
+from semgest.audio.features import FEATURE_LAYOUT
+from semgest.data import open_dataset
 from semgest.errors import SemgestError
-from semgest.generator.generator import GestureGenerator
-from semgest.generator.train import CACHE_DIR, TokenPair, load_pairs, pair_rows, split_rows
+from semgest.eval.metrics import beat_align
+from semgest.generator.generator import GestureGenerator, tokens_to_codes
+from semgest.generator.pairs import (
+    CACHE_DIR,
+    PAIR_READERS,
+    TokenPair,
+    load_pairs,
+    pair_rows,
+    split_rows,
+)
+from semgest.tokenizer import GestureTokenizer
+from semgest.tokenizer.tokenizer import Tokens
 
 
 def level_names(codebooks: int) -> list[str]:
@@ -81,13 +94,9 @@ def held_out_names(gen: GestureGenerator, data: str, names: list[str]) -> list[s
 
 def clip_audio_paths(data: str) -> dict[str, Path]:
     """Clip name -> wav of a dataset spec; empty for pair readers (no wavs behind them)."""
-    from semgest.generator.train import PAIR_READERS
-
     reader = data.partition(":")[0]
     if reader in PAIR_READERS:
         return {}
-    from semgest.data import open_dataset
-
     try:
         dataset = open_dataset(data)
     except SemgestError:
@@ -99,8 +108,6 @@ def clip_audio_paths(data: str) -> dict[str, Path]:
 def onset_feature_beats(audio: np.ndarray, rate: float) -> np.ndarray:
     """Beat times (s) from raw audio features: token steps whose ``onset_peak`` is a local
     maximum above its mean + half a std (token-accurate; used when no wav is known)."""
-    from semgest.audio.features import FEATURE_LAYOUT
-
     onset = np.asarray(audio, np.float64)[:, FEATURE_LAYOUT["onset_peak"]][:, 0]
     if len(onset) < 3:
         return np.zeros(0)
@@ -110,8 +117,6 @@ def onset_feature_beats(audio: np.ndarray, rate: float) -> np.ndarray:
 
 
 def _decode(tok, codes: np.ndarray, cfg):
-    from semgest.tokenizer.tokenizer import Tokens
-
     r = cfg.codebooks
     return tok.decode(Tokens(codes[:r], codes[r:], codes.shape[1] * cfg.downsample, cfg.fps))
 
@@ -121,11 +126,6 @@ def beat_align_metrics(gen: GestureGenerator, tokenizer_dir: str | Path, pairs: 
                        sigma: float = 0.3) -> dict[str, Any]:
     """BeatAlign of generated motion, ground truth and shuffled-audio generation (module doc),
     each the mean over clips with both motion and audio beats."""
-    from semgest.audio.beats import audio_beats
-    from semgest.eval.metrics import beat_align
-    from semgest.generator.generator import tokens_to_codes
-    from semgest.tokenizer import GestureTokenizer
-
     tok = GestureTokenizer.from_pretrained(tokenizer_dir)
     cfg = gen.config
     wavs = wavs or {}

@@ -68,10 +68,10 @@ from semgest.audio.features import FEATURE_VERSION
 from semgest.audio.transcript import Words
 from semgest.errors import SemgestError
 from semgest.generator.config import GeneratorTrainConfig
+from semgest.generator.evaluate import beat_align_metrics, clip_audio_paths
 from semgest.generator.generator import GestureGenerator, tokens_to_codes
-from semgest.generator.train import (
+from semgest.generator.pairs import (
     CACHE_DIR,
-    GeneratorTask,
     TokenPair,
     check_pairs,
     context_mask,
@@ -83,6 +83,7 @@ from semgest.generator.train import (
     split_rows,
     tokenizer_hash,
 )
+from semgest.generator.train import GeneratorTask
 from semgest.io_utils import atomic_path, write_text_atomic
 from semgest.training import TrainState, WindowSampler, run_training, split_clips
 
@@ -94,12 +95,12 @@ FINETUNE_WARMUP = 20
 SEMANTIC_DEV = 40  # held-out semantic sentences (by a seeded shuffle) for the report
 # Share of each batch from the base's plain training clips, all steps counted. The paper
 # trains on the merge intervals only (0.0); a little plain replay keeps the rhythmic
-# behaviour (on our stand-in base, 0.0 raised the plain dev loss by 12% in 127 steps).
+# behaviour (docs/decisions.md).
 PLAIN_MIX = 0.125
 # Weight of the KL term that keeps the base's predictions on the context steps of the
-# semantic windows (0: the paper's loss, merge intervals only). On the packaged base, free
-# BeatAlign fell 0.815 -> 0.687 at 0 and only to 0.787 at 4 (three sampling seeds); 8 and 16
-# kept no more time and learnt the strokes less (issue 7's note).
+# semantic windows (0: the paper's loss, merge intervals only). Without it the base's
+# rhythm (free BeatAlign) is lost; more than 4 keeps no more of it and learns the strokes
+# less (docs/decisions.md).
 KEEP_WEIGHT = 4.0
 
 TTSFn = Callable[[str, Path], Words]  # (text, wav path) -> the words with times
@@ -524,7 +525,6 @@ def prepare_finetune(init_from: str | Path, tokenizer: str | Path | None, librar
     lib = library if hasattr(library, "gestures") else load_library(library)
     tcfg = finetune_train_config(base, seed=seed, max_steps=max_steps,
                                  learning_rate=learning_rate)
-    torch.set_num_threads(tcfg.threads)
     if sentences is None:
         sentences = semantic_sentences(lib, examples=examples, max_sentences=max_sentences,
                                        seed=tcfg.seed)
@@ -781,8 +781,6 @@ def _plain_beat_align(setup: FinetuneSetup, tuned: GestureGenerator, data: str |
                       plain: list[TokenPair]) -> dict[str, Any] | None:
     """Free-running BeatAlign (generated, ground truth, shuffled audio) of the base and of
     ``tuned`` on the plain dev clips, sampling seed 0; None without plain dev clips."""
-    from semgest.generator.evaluate import beat_align_metrics, clip_audio_paths
-
     if not plain or not data:
         return None
     wavs = clip_audio_paths(data)

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from semgest.cache import cache_root
 from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path
 
@@ -52,12 +53,8 @@ def encode_uncached(texts: list[str]) -> np.ndarray:
 
 
 def default_cache_dir() -> Path:
-    """``$SEMGEST_CACHE/embeddings/<model>``, else the user's cache folder (XDG)."""
-    root = os.environ.get("SEMGEST_CACHE")
-    if root is None:
-        base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-        root = Path(base) / "semgest"
-    return Path(root) / "embeddings" / MODEL_NAME
+    """``embeddings/<model>`` under :func:`semgest.cache.cache_root`."""
+    return cache_root() / "embeddings" / MODEL_NAME
 
 
 def model_path() -> Path:

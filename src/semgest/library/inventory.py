@@ -147,7 +147,7 @@ def read_document(path: Path) -> Any:
     try:
         if path.suffix == ".json":
             return json.loads(text)
-        # libyaml's safe loader when PyYAML has it: the same documents, 5x faster.
+        # libyaml's safe loader when PyYAML has it: the same documents, faster.
         return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except json.JSONDecodeError as exc:
         raise SemgestError(f"not valid JSON: {exc.msg}", path, f"line {exc.lineno}") from None

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from semgest.cache import cache_root
 from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path
 from semgest.library.library import Library
@@ -44,8 +44,7 @@ class StrokeTokens:
 
 
 def default_cache_dir() -> Path:
-    root = os.environ.get("SEMGEST_CACHE") or Path.home() / ".cache" / "semgest"
-    return Path(root) / "tokens"
+    return cache_root() / "tokens"
 
 
 def tokenizer_fingerprint(tokenizer) -> str:

@@ -38,6 +38,7 @@ from semgest.retrieval.constrained import (
     fresh_cache,
     unwrap,
 )
+from semgest.retrieval.scoring import placement_counts
 from semgest.retrieval.task import (
     Catalog,
     Entry,
@@ -364,8 +365,6 @@ def calibrate_bias(scored: list[Scored], references: list[list[tuple[int, str]]]
     reference's compete (when any does): the F1 optimum alone tends to under-place, as a
     missed gesture costs less than a wrong one, and the paper's goal is the reference's
     density. Ties go to the density nearest the reference's."""
-    from semgest.retrieval.evaluate import placement_counts
-
     cuts = sorted({s.score(j, weight) for s in scored for j in s.chosen}, reverse=True)
     n_ref = sum(len(r) for r in references)
     candidates = []  # (f1, distance from the reference's count, bias)

@@ -13,8 +13,9 @@ import time
 
 import numpy as np
 
-from semgest.retrieval.retriever import Retrieved
+from semgest.retrieval.scoring import placement_counts
 from semgest.retrieval.task import Placement, catalog_from_library, format_answer
+from semgest.retrieval.types import Retrieved
 
 DEFAULT_THRESHOLD = 0.55
 
@@ -74,8 +75,6 @@ class EmbeddingRetriever:
 
 def fit_threshold(retriever: EmbeddingRetriever, examples, grid=None) -> float:
     """The threshold with the best placement F1 on ``examples`` (the dev split)."""
-    from semgest.retrieval.evaluate import placement_counts
-
     grid = np.arange(0.30, 0.86, 0.025) if grid is None else grid
     cached = [(e, retriever.similarities(e.words)) for e in examples if e.words]
     best, best_f1 = retriever.threshold, -1.0

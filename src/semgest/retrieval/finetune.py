@@ -24,7 +24,15 @@ from pathlib import Path
 
 import torch
 
+from semgest.errors import SemgestError
 from semgest.io_utils import write_text_atomic
+from semgest.retrieval.boundary import (
+    branch_decisions,
+    branch_segment,
+    build_branch_trie,
+    lay_out,
+    packed_mask,
+)
 from semgest.retrieval.constrained import fresh_cache, unwrap
 from semgest.retrieval.corpus import Example
 from semgest.retrieval.task import Catalog, answer_segments, prompt_middle, prompt_prefix
@@ -108,8 +116,6 @@ def decision_row(example: Example, catalog: Catalog, tokenizer, trie, fmt: str,
     answer, then each gesture's tokens as a branch off its trigger word), each token's
     parent (-1 the first), positions, and the decisions ``(query, candidates, target,
     weight)`` the boundary decoder will make there."""
-    from semgest.retrieval.boundary import branch_decisions, branch_segment, lay_out
-
     def enc(text):
         return tokenizer.encode(text, add_special_tokens=False)
 
@@ -166,8 +172,6 @@ def run_layers(lm, hidden, mask, positions, cache, start: int = 0) -> torch.Tens
 
 
 def packed_inputs(packed, prefix_len: int):
-    from semgest.retrieval.boundary import packed_mask
-
     ids, parents, positions, _ = packed
     return (torch.tensor([ids]), packed_mask(prefix_len, [parents], len(ids)),
             torch.tensor([positions]) + prefix_len)
@@ -254,8 +258,6 @@ def train_lora(model, tokenizer, catalog: Catalog, examples: list[Example], out_
     prefix_kv = base_prefix_kv(model, tokenizer, catalog)
     pad = tokenizer.convert_tokens_to_ids("<|im_end|>")
     if config.objective == "decisions":
-        from semgest.retrieval.boundary import build_branch_trie
-
         trie = build_branch_trie(
             catalog, lambda t: tokenizer.encode(t, add_special_tokens=False),
             config.answer_format)
@@ -273,8 +275,6 @@ def train_lora(model, tokenizer, catalog: Catalog, examples: list[Example], out_
         def step_loss(group):
             return answer_loss(model, prefix_kv, *collate(group, pad))
     else:
-        from semgest.errors import SemgestError
-
         raise SemgestError(f"unknown training objective {config.objective!r}")
     steps_per_epoch = math.ceil(len(rows) / config.batch_size)
     total = max(1, int(config.epochs * steps_per_epoch))
@@ -359,7 +359,5 @@ def _cast_adapter(path: Path, dtype) -> None:
 def read_adapter_state(model_dir) -> dict:
     state = _read_state(Path(model_dir))
     if state is None:
-        from semgest.errors import SemgestError
-
         raise SemgestError(f"no {STATE_FILE} here: not a trained retriever", model_dir)
     return state

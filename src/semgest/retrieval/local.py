@@ -2,7 +2,7 @@
 
 ``transformers`` reads and de-quantises the GGUF (and builds the tokenizer from it) in
 about a minute; the result is cached once as safetensors + JSON under
-``$SEMGEST_CACHE/llm/<sha256 of the GGUF>`` (else ``~/.cache/semgest/llm/...``), so later
+``llm/<sha256 of the GGUF>`` under :func:`semgest.cache.cache_root`, so later
 loads take seconds. Nothing is downloaded: the hub is switched off before importing.
 
 Things derived from those weights (the instruction prefix's KV state, LoRA-merged weights,
@@ -24,6 +24,7 @@ import warnings
 from functools import lru_cache
 from pathlib import Path
 
+from semgest.cache import cache_root
 from semgest.errors import SemgestError
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
@@ -53,13 +54,6 @@ def file_sha256(path: Path) -> str:
         for block in iter(lambda: f.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
-
-
-def cache_root() -> Path:
-    """``$SEMGEST_CACHE``, else ``$XDG_CACHE_HOME/semgest`` or ``~/.cache/semgest``."""
-    root = os.environ.get("SEMGEST_CACHE")
-    return Path(root) if root else Path(os.environ.get("XDG_CACHE_HOME") or
-                                        Path.home() / ".cache") / "semgest"
 
 
 def cache_dir(gguf: Path | None = None) -> Path:
@@ -99,14 +93,13 @@ def _remember_sha(memo: Path, entries: list[dict]) -> None:
         write_text_atomic(memo, json.dumps(entries[-8:], indent=1))
 
 
-def load_base(threads: int | None = None):
+def load_base():
     """``(model, tokenizer)``: SmolLM2 in float32, eval mode, from the cache if present.
+    Decoding is many small forwards: it runs with the configured threads (one by default,
+    :mod:`semgest.threads`)."""
+    from semgest.threads import ensure_threads
 
-    One thread by default (``$SEMGEST_THREADS``): on a shared 2-core machine, a second
-    busy-waiting thread made small forwards 20x slower, and decoding is many small ones."""
-    import torch
-
-    torch.set_num_threads(threads or int(os.environ.get("SEMGEST_THREADS", "1")))
+    ensure_threads()
     folder = cache_dir()
     if not all((folder / name).is_file() for name in CACHE_FILES):
         convert_gguf(gguf_path(), folder)

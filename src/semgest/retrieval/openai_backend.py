@@ -17,8 +17,8 @@ import urllib.error
 import urllib.request
 
 from semgest.errors import SemgestError
-from semgest.retrieval.retriever import Retrieved, few_shot_examples
 from semgest.retrieval.task import catalog_from_library, chat_messages, parse_answer
+from semgest.retrieval.types import Retrieved, few_shot_examples
 
 KEY_VARIABLES = ("SEMGEST_OPENAI_API_KEY", "OPENAI_API_KEY")
 RETRY_STATUS = {408, 409, 429, 500, 502, 503, 504}

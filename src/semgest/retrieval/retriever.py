@@ -9,29 +9,41 @@ finetuned), ``openai`` (any compatible endpoint) and ``embedding`` (MiniLM basel
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import time
-from dataclasses import dataclass, field
+import warnings
 from pathlib import Path
 
+import numpy as np
+
 from semgest.errors import SemgestError
-from semgest.retrieval.task import Catalog, Placement, catalog_from_library, format_answer
+from semgest.io_utils import write_text_atomic
+from semgest.retrieval.corpus import examples_for
+from semgest.retrieval.embedding_baseline import EmbeddingRetriever
+from semgest.retrieval.local import (
+    cache_dir,
+    cached_prefix_kv,
+    check_adapter_folder,
+    derived_caching,
+    derived_path,
+    fingerprint,
+    library_versions,
+    load_base,
+    merged_model,
+)
+from semgest.retrieval.openai_backend import OpenAIRetriever
+from semgest.retrieval.task import Catalog, catalog_from_library, parse_answer, prompt_prefix
+from semgest.retrieval.types import DEFAULT_SHOTS, Retrieved, Retriever, few_shot_examples
+
+# Retrieved, Retriever and few_shot_examples stay importable from here.
+__all__ = ["BACKENDS", "DEFAULT_SHOTS", "MODES", "LocalRetriever", "Retrieved", "Retriever",
+           "few_shot_examples", "make_retriever", "resolve_library", "retrieve_command",
+           "train_command"]
 
 MODES = ("zero", "few", "finetuned")
 PACKAGED_ADAPTER = Path(__file__).parent / "data" / "retriever"  # for the default library
 BACKENDS = ("local", "openai", "embedding")
-DEFAULT_SHOTS = 4
-
-
-@dataclass
-class Retrieved:
-    placements: list[Placement]
-    answer: str
-    seconds: float = 0.0
-    tags: int = 0
-    exact: int = 0  # tags naming a real gesture with its own label
-    repairs: int = 0
-    notes: list[str] = field(default_factory=list)
 
 
 def resolve_library(library=None):
@@ -41,23 +53,6 @@ def resolve_library(library=None):
     if library is None or isinstance(library, str | Path):
         return load_library(library, check_clips=False)
     return library
-
-
-def few_shot_examples(library, catalog: Catalog, k: int = DEFAULT_SHOTS) -> list[tuple[str, str]]:
-    """``k`` fixed training sentences as (transcript, answer): one without a gesture, the
-    rest with different gestures, shortest first so the prompt stays small."""
-    from semgest.retrieval.corpus import examples_for
-
-    train = sorted(examples_for(library, "train"), key=lambda e: (len(e.words), e.id))
-    train = [e for e in train if len(e.words) >= 6]
-    chosen = [e for e in train if not e.gestures][:1]
-    seen: set[str] = set()
-    for e in train:
-        ids = {g for _, g in e.gestures}
-        if e.gestures and not ids & seen and len(chosen) < k:
-            chosen.append(e)
-            seen |= ids
-    return [(e.text, format_answer(e.words, e.gestures, catalog)) for e in chosen]
 
 
 class LocalRetriever:
@@ -77,14 +72,6 @@ class LocalRetriever:
     def __init__(self, library=None, mode: str = "zero", model_dir=None, *, bias: float = 0.0,
                  shots: int = DEFAULT_SHOTS, scheme: str = "semantic", base=None,
                  rescore: bool = False, decoder: str = "boundary"):
-        from semgest.retrieval.local import (
-            cache_dir,
-            cached_prefix_kv,
-            load_base,
-            merged_model,
-        )
-        from semgest.retrieval.task import prompt_prefix
-
         if mode not in MODES:
             raise SemgestError(f"unknown mode {mode!r} (choose from {', '.join(MODES)})")
         if decoder not in ("boundary", "sequential"):
@@ -147,8 +134,6 @@ class LocalRetriever:
         """Fit the threshold on ``examples`` (dev, never test): the boundary decoder takes
         the bias with the best placement F1, the sequential one the bias whose density
         matches the reference. Returns it (the user's ``bias`` still adds on top)."""
-        import numpy as np
-
         if self.kind == "boundary":
             from semgest.retrieval.boundary import calibrate
 
@@ -178,7 +163,6 @@ class LocalRetriever:
     def retrieve_free(self, text: str, max_new_tokens: int | None = None) -> Retrieved:
         """Unconstrained ``generate`` (for the comparison), parsed and repaired."""
         from semgest.retrieval.constrained import ConstrainedDecoder
-        from semgest.retrieval.task import parse_answer
 
         free = self.decoder
         if not isinstance(free, ConstrainedDecoder):
@@ -194,8 +178,6 @@ class LocalRetriever:
 def calibrate_adapter(library, model_dir, *, corpus_path=None) -> dict:
     """Fit a fine-tuned adapter's density threshold on the dev split and store it (``bias``
     and ``dev_f1`` in its ``retriever.json``); returns the updated state."""
-    from semgest.io_utils import write_text_atomic
-    from semgest.retrieval.corpus import examples_for
     from semgest.retrieval.finetune import STATE_FILE
 
     lib = resolve_library(library)
@@ -215,7 +197,6 @@ def default_adapter_dir() -> Path | None:
 
 def _adapter_state(model_dir) -> dict:
     from semgest.retrieval.finetune import read_adapter_state
-    from semgest.retrieval.local import check_adapter_folder
 
     if model_dir is None:
         raise SemgestError("--mode finetuned needs --model DIR (from semgest train retriever)")
@@ -229,7 +210,6 @@ def cached_catalog(library, scheme: str = "semantic") -> Catalog:
     the disk cache when the same embeddings, code and library versions made them before."""
     from semgest.library.embedding import embed_texts
     from semgest.library.identifiers import assign_semantic_ids, gesture_texts
-    from semgest.retrieval.local import derived_caching
 
     inventory = getattr(library, "inventory", library)
     gestures = inventory.gestures
@@ -251,12 +231,7 @@ def cached_catalog(library, scheme: str = "semantic") -> Catalog:
 def _catalog_cache(gestures, embeddings) -> tuple[Path, str]:
     """Where the identifiers are cached, and their key: the gesture ids in order, the
     embeddings' bytes, the identifier code's source, the clustering libraries' versions."""
-    import hashlib
-
-    import numpy as np
-
     from semgest.library import identifiers
-    from semgest.retrieval.local import derived_path, fingerprint, library_versions
 
     vectors = hashlib.sha256(np.ascontiguousarray(embeddings, dtype=np.float32)).hexdigest()
     source = hashlib.sha256(Path(identifiers.__file__).read_bytes()).hexdigest()
@@ -267,8 +242,6 @@ def _catalog_cache(gestures, embeddings) -> tuple[Path, str]:
 
 
 def _read_codes(path: Path, key: str, count: int) -> list[str] | None:
-    import warnings
-
     if not path.is_file():
         return None
     try:
@@ -284,8 +257,6 @@ def _read_codes(path: Path, key: str, count: int) -> list[str] | None:
 
 
 def _write_codes(path: Path, key: str, codes: list[str]) -> None:
-    from semgest.io_utils import write_text_atomic
-
     with contextlib.suppress(OSError):  # an unwritable cache only costs the time next run
         write_text_atomic(path, json.dumps({"key": key, "codes": codes}))
 
@@ -308,7 +279,7 @@ def make_retriever(library=None, backend: str = "local", mode: str | None = None
                    *, bias: float = 0.0, base_url: str | None = None,
                    model_name: str | None = None, threshold: float | None = None,
                    rescore: bool = False, decoder: str = "boundary",
-                   scheme: str = "semantic"):
+                   scheme: str = "semantic") -> Retriever:
     """The retriever for ``backend``; ``scheme`` numbers the library's identifiers for the
     local zero/few-shot modes (a fine-tuned adapter brings its own). ``mode=None``: see
     :func:`default_mode`."""
@@ -317,12 +288,8 @@ def make_retriever(library=None, backend: str = "local", mode: str | None = None
         return LocalRetriever(library, mode, model_dir, bias=bias, rescore=rescore,
                               decoder=decoder, scheme=scheme)
     if backend == "embedding":
-        from semgest.retrieval.embedding_baseline import EmbeddingRetriever
-
         return EmbeddingRetriever(resolve_library(library), threshold=threshold)
     if backend == "openai":
-        from semgest.retrieval.openai_backend import OpenAIRetriever
-
         return OpenAIRetriever(resolve_library(library), base_url=base_url, model=model_name,
                                mode=mode)
     raise SemgestError(f"unknown backend {backend!r} (choose from {', '.join(BACKENDS)})")
@@ -348,9 +315,7 @@ def train_command(library=None, out_dir="runs/retriever", *, max_minutes: float 
     """``semgest train retriever --library L -o DIR [--max-minutes M]``: LoRA-fine-tune
     SmolLM2 on the library's training split (its corpus + example sentences); resumes
     from ``DIR`` if a run is there. Returns the final state (step, losses, finished)."""
-    from semgest.retrieval.corpus import examples_for
     from semgest.retrieval.finetune import TrainConfig, train_lora
-    from semgest.retrieval.local import load_base
 
     given = {"epochs": epochs, "max_minutes": max_minutes}  # None: TrainConfig's default
     config = {**{k: v for k, v in given.items() if v is not None}, **config}

@@ -116,8 +116,8 @@ PRESETS: dict[str, Preset] = {
         TokenizerConfig(
             downsample=4, width=128, code_dim=64, res_blocks=2, heads=4, attention_radius=16,
             num_quantizers=4, codebook_size=256, w_positions=0.02,
-            # Issue 4: under "tokens" (0.1 or 0.5) 43% of level 0's codes went unused on the
-            # 44 SeG dev clips; codes each reached by only a few training clips.
+            # The "tokens" rule left many level-0 codes unused on the SeG dev clips: codes
+            # each reached by only a few training clips (docs/decisions.md).
             dead_code_ratio=0.7, dead_code_rule="windows",
         ),
         TrainConfig(batch_size=16, max_steps=5000, learning_rate=1e-3, warmup_steps=100,

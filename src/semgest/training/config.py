@@ -33,7 +33,7 @@ class BaseTrainConfig(DictConfig):
     checkpoint_minutes: float = 5.0  # also checkpoint at least this often
     seed: int = 0
     # One thread per process: on a shared, busy CPU, OpenMP's second thread mostly waits at
-    # barriers (2-3x slower per step with two threads on 2 busy cores).
+    # barriers (docs/decisions.md).
     threads: int = 1
 
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 import json
 
 import pytest
-from data_fakes import WORDS, write_textgrid
 
 from semgest.audio.transcript import read_transcript
 from semgest.errors import SemgestError
+from transcript_fakes import WORDS, write_textgrid
 
 
 def read_words(path):

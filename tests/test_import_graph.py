@@ -1,0 +1,130 @@
+"""The import graph of ``semgest``: no cycles among module-level imports, and no new ones
+held together by function-local imports.
+
+The graph is read from the source with ``ast`` (nothing is imported). ``from semgest.x import
+y`` resolves to the module ``semgest.x.y`` when it exists, else to ``semgest.x``. Imports under
+``if TYPE_CHECKING:`` never run and are left out.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import networkx as nx
+
+PACKAGE_ROOT = Path(__file__).resolve().parents[1] / "src" / "semgest"
+
+# Cycles (strongly connected groups of modules) that exist only through function-local
+# imports. Lower it as cycles are broken; the goal is 0.
+LOCAL_IMPORT_CYCLES_ALLOWED = 0
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE_ROOT.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def all_modules() -> dict[str, Path]:
+    return {module_name(path): path for path in sorted(PACKAGE_ROOT.rglob("*.py"))}
+
+
+def is_type_checking_block(node: ast.AST) -> bool:
+    if not isinstance(node, ast.If):
+        return False
+    test = node.test
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"
+    )
+
+
+def import_nodes(tree: ast.AST):
+    """Yield ``(import node, inside a function)`` for every import that can run."""
+
+    def walk(node: ast.AST, in_function: bool):
+        for child in ast.iter_child_nodes(node):
+            if is_type_checking_block(child):
+                for orelse in child.orelse:
+                    yield from walk_one(orelse, in_function)
+                continue
+            yield from walk_one(child, in_function)
+
+    def walk_one(node: ast.AST, in_function: bool):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            yield node, in_function
+        inner = in_function or isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda))
+        yield from walk(node, inner)
+
+    yield from walk(tree, False)
+
+
+def imported_modules(node: ast.Import | ast.ImportFrom, importer: str, is_package: bool,
+                     modules: dict[str, Path]) -> set[str]:
+    """The ``semgest`` modules an import statement loads (its own package excluded)."""
+    if isinstance(node, ast.Import):
+        names = [alias.name for alias in node.names]
+        return {name for name in names if name in modules}
+    if node.level:
+        package_parts = importer.split(".") if is_package else importer.split(".")[:-1]
+        base_parts = package_parts[: len(package_parts) - (node.level - 1)]
+        base = ".".join(base_parts + ([node.module] if node.module else []))
+    else:
+        base = node.module or ""
+    if base not in modules:
+        return set()
+    found = set()
+    for alias in node.names:
+        submodule = f"{base}.{alias.name}"
+        found.add(submodule if submodule in modules else base)
+    return found
+
+
+def import_graphs() -> tuple[nx.DiGraph, nx.DiGraph]:
+    """``(module-level graph, graph of all imports)`` over the ``semgest`` modules."""
+    modules = all_modules()
+    top_level, everything = nx.DiGraph(), nx.DiGraph()
+    top_level.add_nodes_from(modules)
+    everything.add_nodes_from(modules)
+    for name, path in modules.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+        is_package = path.name == "__init__.py"
+        for node, in_function in import_nodes(tree):
+            for target in imported_modules(node, name, is_package, modules) - {name}:
+                everything.add_edge(name, target)
+                if not in_function:
+                    top_level.add_edge(name, target)
+    return top_level, everything
+
+
+def cycles(graph: nx.DiGraph) -> list[list[str]]:
+    """Each group of modules that import each other, directly or round a loop."""
+    groups = [sorted(group) for group in nx.strongly_connected_components(graph) if len(group) > 1]
+    return sorted(groups)
+
+
+def describe(groups: list[list[str]]) -> str:
+    return "\n".join(" <-> ".join(group) for group in groups)
+
+
+def test_graph_sees_the_package():
+    top_level, everything = import_graphs()
+    assert "semgest.motion.bvh" in top_level
+    assert top_level.has_edge("semgest.motion.bvh", "semgest.motion.skeleton")
+    assert everything.number_of_edges() >= top_level.number_of_edges() > 50
+
+
+def test_no_cycles_among_module_level_imports():
+    top_level, _ = import_graphs()
+    found = cycles(top_level)
+    assert not found, f"module-level import cycles:\n{describe(found)}"
+
+
+def test_no_new_cycles_through_function_local_imports():
+    _, everything = import_graphs()
+    found = cycles(everything)
+    print(f"{len(found)} import cycles through function-local imports:\n{describe(found)}")
+    assert len(found) <= LOCAL_IMPORT_CYCLES_ALLOWED, (
+        f"{len(found)} import cycles through function-local imports "
+        f"(allowed {LOCAL_IMPORT_CYCLES_ALLOWED}); import at module level without a cycle:\n"
+        f"{describe(found)}"
+    )

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from semgest.live.engine import FramesEvent, LiveSession, SpeechEvent
+from semgest.live.engine import SEAM_FRAMES, FramesEvent, LiveSession, SpeechEvent
 from semgest.live.runner import live_events
 from semgest.motion.motion import Motion
 
@@ -24,7 +24,7 @@ def collect(models, text, options, *, tts_engine: str = "auto") -> dict[str, Any
     """Run live synthesis of ``text``, recording when every event came out."""
     began = time.perf_counter()
     speech, frames, times, session = [], [], [], None
-    for event in live_events(models, text, options, tts_engine=tts_engine):
+    for event in live_events(models, text, options, tts_engine=tts_engine, record_seams=True):
         now = time.perf_counter() - began
         if isinstance(event, SpeechEvent):
             speech.append(event)
@@ -77,6 +77,26 @@ def boundary_jerk(motion: Motion, frames: list[FramesEvent], around: int = 2) ->
             "boundary_jerk_ratio": float(near.mean() / median), "boundaries": len(frames) - 1}
 
 
+def seam_excess(motion: Motion, seams, around: int = 2) -> list[float]:
+    """Per boundary: the streamed motion's jerk over the frames touching the seam against
+    the jerk of the same frames as the window before it decoded them (no seam there). The
+    median jerk is a poor yardstick for one boundary: half of all 7-frame spans of batch
+    output, which has no boundaries, peak above 1.5x the median."""
+    ratios = []
+    for seam in seams:
+        a = seam.frame - SEAM_FRAMES
+        if a < 0 or seam.frame + SEAM_FRAMES > motion.num_frames \
+                or len(seam.root) != 2 * SEAM_FRAMES:
+            continue
+        span = slice(a, a + len(seam.root))
+        streamed = Motion(motion.skeleton, motion.fps, motion.root_translation[span],
+                          motion.rotations[span])
+        seamless = Motion(motion.skeleton, motion.fps, seam.root, seam.rotations)
+        touching = slice(SEAM_FRAMES - 3 - around, SEAM_FRAMES + around)
+        ratios.append(float(jerk(streamed)[touching].mean() / jerk(seamless)[touching].mean()))
+    return ratios
+
+
 def peak_memory_gb() -> float:
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return rss / (1 << 30) if sys.platform == "darwin" else rss / (1 << 20)
@@ -113,6 +133,10 @@ def bench(text: str, models=None, options=None, *, compare: bool = True,
            "dropped": [d.as_json() for d in session.state.dropped] if session else [],
            **{k: round(v, 4) if isinstance(v, float) else v
               for k, v in boundary_jerk(motion, frames).items()}}
+    excess = seam_excess(motion, session.seams or []) if session else []
+    if excess:
+        out["seam_excess_max"] = round(max(excess), 4)
+        out["seam_excess_mean"] = round(float(np.mean(excess)), 4)
     if compare:
         out["statistics"] = compare_with_batch(models, run["speech"], motion, options)
     out["peak_memory_gb"] = round(peak_memory_gb(), 3)

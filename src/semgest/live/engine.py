@@ -50,11 +50,14 @@ from semgest.motion.motion import Motion, smooth_motion
 from semgest.motion.rotations import quat_mul, quat_to_matrix, yaw_quat
 from semgest.retrieval.task import Placement
 
-ANALYSIS_MARGIN_S = 2.0  # earlier audio each analysis sees (the tempogram's half window)
+# Earlier audio each analysis sees: with only 2 s the features drift from a whole-file
+# analysis enough to lower pose variety by a tenth against batch synthesis.
+ANALYSIS_MARGIN_S = 8.0
 FEATURE_HOLD_S = 0.5  # the newest audio whose features wait for the next chunk
 CONTEXT_STEPS = 16  # decoder context each side of the span sent (its attention radius)
-CROSSFADE_FRAMES = 20  # a third of a second: eases a changed plan in without a pop
+CROSSFADE_FRAMES = 40  # 2/3 s: long enough that a re-planned stroke eases in without a jerk
 OPEN_END_S = 1e6  # the duration the merge planner sees while more speech may come
+SEAM_FRAMES = 8  # frames each side of a boundary kept to measure what the seam adds
 
 
 @dataclass
@@ -95,6 +98,16 @@ class _Tail:
 
 
 @dataclass
+class Seam:
+    """The frames around a chunk boundary as the window before it decoded them (seamless):
+    ``frame`` is the first frame of the new window, ``SEAM_FRAMES`` on each side."""
+
+    frame: int
+    root: np.ndarray
+    rotations: np.ndarray
+
+
+@dataclass
 class LiveState:
     words: list[Word] = field(default_factory=list)
     beats: list[float] = field(default_factory=list)
@@ -112,7 +125,8 @@ class LiveSession:
     pause between sentences; 0 for an outside TTS that sends its own).
     """
 
-    def __init__(self, models, options, *, pause_s: float = 0.0) -> None:
+    def __init__(self, models, options, *, pause_s: float = 0.0,
+                 record_seams: bool = False) -> None:
         self.models, self.options, self.pause_s = models, options, pause_s
         gen, tok = models.generator, models.tokenizer
         self.rate, self.fps = gen.config.token_rate, tok.config.fps
@@ -131,6 +145,8 @@ class LiveSession:
         self.steps = 0  # tokens generated
         self.sent = 0  # steps whose frames were sent
         self.tail: _Tail | None = None
+        self._last_sent: _Tail | None = None  # the last SEAM_FRAMES frames sent
+        self.seams: list[Seam] | None = [] if record_seams else None
         self._known: set[tuple[str, int]] = set()  # gestures planned when frames were sent
         self._strokes: dict[tuple[str, int], dict[str, np.ndarray]] = {}
         self._folder = tempfile.TemporaryDirectory(prefix="semgest-live-")
@@ -293,11 +309,23 @@ class LiveSession:
         root = motion.root_translation[first:]
         rotations = motion.rotations[first:]
         root, rotations = self._anchored(root, rotations)
+        self._record_seam(a * self.down)
         root, rotations = self._crossfaded(root, rotations)
         self.tail = _Tail(root[count:], rotations[count:])
         root, rotations = root[:count], rotations[:count]
+        if count:
+            self._last_sent = _Tail(root[-SEAM_FRAMES:], rotations[-SEAM_FRAMES:])
         self.sent = b
         return FramesEvent(a * self.down, self.fps, root, rotations)
+
+    def _record_seam(self, frame: int) -> None:
+        """With ``record_seams``, the previous window's own frames around this boundary."""
+        if self.seams is None or self.tail is None or self._last_sent is None:
+            return
+        after = min(SEAM_FRAMES, len(self.tail.root))
+        self.seams.append(Seam(
+            frame, np.concatenate([self._last_sent.root, self.tail.root[:after]]),
+            np.concatenate([self._last_sent.rotations, self.tail.rotations[:after]])))
 
     def _decode(self, merged, raw, segments, weight) -> Motion:
         tok, opts = self.models.tokenizer, self.options
@@ -337,7 +365,7 @@ class LiveSession:
         n = min(CROSSFADE_FRAMES, len(self.tail.root), len(root))
         if n == 0:
             return root, rotations
-        w = (0.5 - 0.5 * np.cos(np.pi * np.arange(1, n + 1) / (n + 1)))[:, None]
+        w = _smootherstep(np.arange(1, n + 1) / (n + 1))[:, None]
         root, rotations = root.copy(), rotations.copy()
         root[:n] = (1 - w) * self.tail.root[:n] + w * root[:n]
         q0, q1 = self.tail.rotations[:n], rotations[:n]
@@ -361,6 +389,12 @@ def warm_up_live() -> None:
             warnings.simplefilter("ignore")
             audio_features(wav)
             audio_beats(wav)
+
+
+def _smootherstep(x: np.ndarray) -> np.ndarray:
+    """0 -> 1 with zero slope and curvature at both ends: the eased difference adds no jerk
+    spike where the fade begins or ends (a half cosine's curvature jumps there)."""
+    return x * x * x * (x * (6 * x - 15) + 10)
 
 
 def _heading(root_rot: np.ndarray) -> np.ndarray:

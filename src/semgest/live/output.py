@@ -88,6 +88,23 @@ def bvh_lines(event: FramesEvent, skeleton) -> list[str]:
     return lines[lines.index("MOTION") + 3:]
 
 
+def rest_glb(skeleton) -> bytes:
+    """The skinned character in its rest pose (one frame) as GLB: the live page drives its
+    bones from the streamed rotations. Cached per skeleton (it takes a fraction of a
+    second, the first call seconds)."""
+    from semgest.motion.gltf import glb_bytes
+
+    key = (tuple(skeleton.names), np.asarray(skeleton.offsets).tobytes())
+    if key not in _REST_GLB:
+        rest = Motion(skeleton, 60.0, np.asarray(skeleton.offsets[:1], dtype=np.float64),
+                      np.tile([0.0, 0.0, 0.0, 1.0], (1, len(skeleton), 1)))
+        _REST_GLB[key] = glb_bytes(rest)
+    return _REST_GLB[key]
+
+
+_REST_GLB: dict[tuple, bytes] = {}
+
+
 def ws_message(event) -> dict | None:
     """The compact WebSocket form: speech with its WAV, frames as flat arrays."""
     if isinstance(event, SpeechEvent):

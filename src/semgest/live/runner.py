@@ -1,8 +1,10 @@
 """Text in, live events out: our TTS speaks sentence by sentence while gestures stream.
 
 Three threads: the reader splits incoming text (a string, or lines as an LLM writes them)
-into sentences and starts each sentence's retrieval at once (one worker, in order); the
-speaker synthesises them one after another; the caller's thread runs the
+into sentences and starts each sentence's retrieval at once (one worker, in order; from
+the second sentence on only once the first sentence's motion is out, so that on two cores
+the first frames do not share them with work that can wait); the speaker synthesises
+them one after another; the caller's thread runs the
 :class:`~semgest.live.engine.LiveSession` on each spoken sentence as soon as it and its
 placements are ready, and yields the events.
 """
@@ -91,17 +93,21 @@ def _put_all(target: queue.Queue, items: Iterable, stop: threading.Event) -> Non
 
 
 def live_events(models, text_or_lines: str | Iterable[str], options, *,
-                tts_engine: str = "auto") -> Iterator:
-    """Speech and frame events for ``text_or_lines`` as our TTS speaks it."""
+                tts_engine: str = "auto", record_seams: bool = False) -> Iterator:
+    """Speech and frame events for ``text_or_lines`` as our TTS speaks it (with
+    ``record_seams``, the session keeps the seamless frames around each boundary)."""
     from semgest.audio.tts import SENTENCE_PAUSE_S
 
     lines = [text_or_lines] if isinstance(text_or_lines, str) else text_or_lines
     stop = threading.Event()
     spoken: queue.Queue = queue.Queue(maxsize=4)  # bounded: memory stays bounded
     texts: queue.Queue = queue.Queue()
+    first_done = threading.Event()  # the first sentence's motion is out
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="semgest-retrieval") as pool:
         def read() -> Iterator[tuple[str, Future]]:
-            for sentence in sentences_of(lines):
+            for i, sentence in enumerate(sentences_of(lines)):
+                if i == 1:  # two cores: the first frames go before the next sentence's work
+                    first_done.wait()
                 yield sentence, pool.submit(_retrieve, models, options, sentence)
 
         def speak() -> Iterator:
@@ -118,16 +124,20 @@ def live_events(models, text_or_lines: str | Iterable[str], options, *,
                    threading.Thread(target=_put_all, args=(spoken, speak(), stop), daemon=True)]
         for thread in threads:
             thread.start()
-        session = LiveSession(models, options, pause_s=SENTENCE_PAUSE_S)
+        session = LiveSession(models, options, pause_s=SENTENCE_PAUSE_S,
+                              record_seams=record_seams)
         try:
             while (item := spoken.get()) is not _END:
                 if isinstance(item, BaseException):
                     raise item
                 text, placements, audio, rate, words = item
-                yield from session.add(audio, rate, words, placements, text)
+                events = session.add(audio, rate, words, placements, text)
+                first_done.set()
+                yield from events
             yield from session.finish()
         finally:
             stop.set()
+            first_done.set()
             while not spoken.empty():
                 spoken.get_nowait()
         yield session

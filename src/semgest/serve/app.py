@@ -8,7 +8,9 @@ is a JSON object ``{"error": "..."}`` with a 4xx (or 5xx) status, never a traceb
 ``WS /api/live``: the client sends ``{"text": "..."}``; the server streams JSON messages as
 our TTS speaks it (:mod:`semgest.live.output`): a ``header`` (skeleton, fps), then per
 sentence a ``speech`` message (words, WAV in base64) followed by ``frames`` messages, and an
-``end`` (or ``error``) message.
+``end`` (or ``error``) message. ``GET /api/live/character.glb`` is the character in its rest
+pose (the page drives its bones from the streamed rotations) and ``GET /api/live/three.js``
+the vendored three.js build that draws it.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from typing import Any
 import uvicorn
 from fastapi import FastAPI, Request, WebSocket, WebSocketDisconnect
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 from starlette.concurrency import iterate_in_threadpool, run_in_threadpool
 from starlette.datastructures import FormData, UploadFile
 from starlette.exceptions import HTTPException
@@ -46,6 +48,7 @@ from semgest.serve.jobs import (
 
 log = logging.getLogger("semgest.serve")
 LiveSource = Callable[[str], Iterable[dict]]
+LiveCharacter = Callable[[], bytes]
 
 MB = 1024 * 1024
 # Accepted uploads: the saved file's suffix comes from these tables, never its name.
@@ -93,12 +96,14 @@ class BodyLimit:
 def create_app(synthesizer_factory: SynthesizerFactory, results_dir: str | Path, *,
                max_queue: int = 4, max_upload_mb: float = 50, max_text_chars: int = 5000,
                max_audio_s: float = 600, speak: Speaker | None = None, video: bool = True,
-               viewer: bool = True, live: LiveSource | None = None) -> FastAPI:
+               viewer: bool = True, live: LiveSource | None = None,
+               live_character: LiveCharacter | None = None) -> FastAPI:
     """The app. ``synthesizer_factory()`` is called once, in the worker thread, and returns
     an object with ``synthesize(audio, transcript, text=, words=)`` whose result has
     ``save(folder, video=, viewer=)`` (a :class:`semgest.Synthesizer`, or a fake in tests).
     ``speak(text, wav_path)`` turns text into speech (default: our TTS); ``live(text)``
-    yields the messages of ``/api/live`` (None: live mode is off)."""
+    yields the messages of ``/api/live`` (None: live mode is off); ``live_character()`` the
+    GLB the live card draws."""
     _make_results_folder(Path(results_dir))
     jobs = JobQueue(synthesizer_factory, results_dir, max_queue=max_queue,
                     speak=speak or _default_speaker, video=video, viewer=viewer)
@@ -154,6 +159,21 @@ def create_app(synthesizer_factory: SynthesizerFactory, results_dir: str | Path,
             await socket.send_json({"type": "error", "error": f"internal error: "
                                                               f"{type(exc).__name__}"})
         await socket.close()
+
+    @app.get("/api/live/character.glb", include_in_schema=False)
+    async def live_glb() -> Response:
+        if live_character is None:
+            raise HTTPException(404, "live mode is not available on this server")
+        body = await run_in_threadpool(live_character)
+        return Response(body, media_type="model/gltf-binary",
+                        headers={"Cache-Control": "max-age=3600"})
+
+    @app.get("/api/live/three.js", include_in_schema=False)
+    async def live_three() -> Response:
+        from semgest.render.viewer import three_bundle
+
+        return Response(three_bundle(), media_type="text/javascript",
+                        headers={"Cache-Control": "max-age=86400"})
 
     @app.get("/api/health")
     async def health() -> dict[str, Any]:
@@ -386,11 +406,17 @@ def run(host: str = "127.0.0.1", port: int = 8000, results_dir: str | Path = "se
         synthesizer = load_synthesizer()
         return live_messages(synthesizer.models, text, synthesizer.options)
 
+    def live_character() -> bytes:
+        from semgest.live.output import rest_glb
+
+        return rest_glb(load_synthesizer().models.tokenizer.skeleton)
+
     if not is_loopback(host):
         log.warning("serving on %s: anyone who can reach this address can use the app "
                     "(there is no login)", host)
     app = create_app(load_synthesizer, results_dir, max_queue=max_queue,
-                     max_upload_mb=max_upload_mb, video=video, live=live)
+                     max_upload_mb=max_upload_mb, video=video, live=live,
+                     live_character=live_character)
     print(f"semgest: serving http://{host}:{port}/ (results in {Path(results_dir).resolve()})",
           flush=True)
     uvicorn.run(app, host=host, port=port, log_level=log_level)

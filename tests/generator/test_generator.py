@@ -69,14 +69,17 @@ def test_audio_conditions_the_codes(gen):
     assert not np.array_equal(a.body, b.body)
 
 
-def test_seed_tokens_start_the_result_and_change_what_follows(gen):
+def test_prefix_tokens_start_the_result_and_change_what_follows(gen):
     feats = audio(20)
     r = CFG.codebooks
-    seed = Tokens(np.array([[3, 4, 5]] * r), np.array([[6, 7, 8]] * r), 12, CFG.fps)
-    out = gen.generate(feats, seed, top_k=1)
-    np.testing.assert_array_equal(out.body[:, :3], seed.body)
-    np.testing.assert_array_equal(out.hands[:, :3], seed.hands)
+    prefix = Tokens(np.array([[3, 4, 5]] * r), np.array([[6, 7, 8]] * r), 12, CFG.fps)
+    out = gen.generate(feats, prefix_tokens=prefix, top_k=1)
+    np.testing.assert_array_equal(out.body[:, :3], prefix.body)
+    np.testing.assert_array_equal(out.hands[:, :3], prefix.hands)
     assert not np.array_equal(out.body[:, 3:], gen.generate(feats, top_k=1).body[:, 3:])
+    with pytest.warns(DeprecationWarning, match="prefix_tokens"):
+        old = gen.generate(feats, seed_tokens=prefix, top_k=1)
+    np.testing.assert_array_equal(old.body, out.body)
 
 
 def test_long_generation_slides_windows_with_bounded_attention(gen):

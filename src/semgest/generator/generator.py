@@ -9,6 +9,7 @@ of the tokenizer whose codes it predicts, so that it decodes on its own.
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -90,24 +91,30 @@ class GestureGenerator:
             feats = self.audio_stats.normalize(feats)
         return audio_context(torch.from_numpy(feats)[None], self.config.audio_lookahead)[0]
 
-    def generate(self, audio_features: np.ndarray, seed_tokens: Tokens | None = None,
+    def generate(self, audio_features: np.ndarray, prefix_tokens: Tokens | None = None,
                  top_k: int | None = 5, temperature: float = 1.0, seed: int = 0, *,
                  use_cache: bool = True, carry: int | None = None,
-                 stats: SamplingStats | None = None, fast: bool = True) -> Tokens:
+                 stats: SamplingStats | None = None, fast: bool = True,
+                 seed_tokens: Tokens | None = None) -> Tokens:
         """Tokens for every row of ``audio_features`` (one row per token step, e.g. from
         :func:`semgest.audio.features.audio_features` at ``config.token_rate``).
 
-        ``seed_tokens`` (a seed pose, e.g. the tokens of a rest pose) become the first
-        steps of the result unchanged and the sampled steps continue from them.
+        ``prefix_tokens`` (a pose prefix, e.g. the tokens of a rest pose) become the first
+        steps of the result unchanged and the sampled steps continue from them
+        (``seed_tokens`` is its deprecated name; ``seed`` seeds the sampling).
         ``fast=False`` runs the reference module-by-module sampler (same codes, slower).
         """
+        if seed_tokens is not None:
+            warnings.warn("generate(seed_tokens=...) is deprecated: use prefix_tokens",
+                          DeprecationWarning, stacklevel=2)
+            prefix_tokens = seed_tokens if prefix_tokens is None else prefix_tokens
         ctx = self.audio_context(audio_features)
-        seed_codes = None
-        if seed_tokens is not None and len(seed_tokens):
-            seed_codes = torch.from_numpy(tokens_to_codes(seed_tokens))
-            self._check_codes(seed_codes)
+        prefix_codes = None
+        if prefix_tokens is not None and len(prefix_tokens):
+            prefix_codes = torch.from_numpy(tokens_to_codes(prefix_tokens))
+            self._check_codes(prefix_codes)
         self.model.eval()
-        codes = sample_codes(self.model, ctx, seed_codes, top_k=top_k, temperature=temperature,
+        codes = sample_codes(self.model, ctx, prefix_codes, top_k=top_k, temperature=temperature,
                              seed=seed, use_cache=use_cache, carry=carry, stats=stats,
                              fast=fast).numpy()
         r, cfg = self.config.codebooks, self.config

@@ -48,11 +48,12 @@ from semgest.audio.transcript import Words, split_sentences
 from semgest.errors import SemgestError
 from semgest.io_utils import staged_folder, write_text_atomic
 from semgest.motion.limits import spread_forearm_twist
-from semgest.motion.motion import smooth_motion
+from semgest.motion.motion import Motion, smooth_motion
 
 PACKAGE_MODELS = Path(__file__).parent / "models" / "demo"
 SAMPLE_SPEECH = PACKAGE_MODELS / "sample" / "speech.flac"
 TIMELINE_FORMAT = "semgest.timeline.v1"
+POST_WINDOW_FRAMES = 4096  # frames smoothed at a time: bounds the temporaries of long motion
 MAX_SENTENCE_WORDS = 40  # the retriever's prompts stay short even without punctuation
 
 
@@ -437,8 +438,49 @@ def merge_and_decode(models: Models, tokens, planned: list[PlannedGesture],
                                          models.tokenizer.config.downsample,
                                          arms=options.library_arms,
                                          fingers=options.hand_shapes)
-        motion = spread_forearm_twist(smooth_motion(motion, options.smooth_seconds))
+        motion = smooth_and_untwist(motion, options.smooth_seconds)
     return motion, raw_motion, planned
+
+
+def smooth_and_untwist(motion, sigma_seconds: float, window: int = POST_WINDOW_FRAMES):
+    """``spread_forearm_twist(smooth_motion(motion, sigma_seconds))``, equal to it to the
+    bit, computed ``window`` frames at a time (with the smoothing kernel's reach of context
+    each side) so that its temporaries stay the size of one window for any length."""
+    n, sigma = motion.num_frames, sigma_seconds * motion.fps
+    reach = int(4.0 * sigma + 0.5) if sigma > 0 else 0
+    if sigma <= 0 or n <= window + 2 * reach:
+        return spread_forearm_twist(smooth_motion(motion, sigma_seconds))
+    rotations = np.empty_like(motion.rotations)
+    root = np.empty_like(motion.root_translation)
+    local = None if motion.local_translations is None else np.empty_like(
+        motion.local_translations)
+    for start, lo, hi, sign in _windows_with_hemisphere(motion.rotations, window, reach):
+        stop = min(n, start + window)
+        piece = smooth_motion(motion.slice(lo, hi), sigma_seconds)
+        # smooth_motion aligns every quaternion with the hemisphere of the frame before,
+        # from the piece's first frame on; the whole motion's alignment differs by ``sign``.
+        piece.rotations *= sign[None, :, None]
+        piece = spread_forearm_twist(piece).slice(start - lo, stop - lo)
+        rotations[start:stop], root[start:stop] = piece.rotations, piece.root_translation
+        if local is not None:
+            local[start:stop] = piece.local_translations
+    return Motion(motion.skeleton, motion.fps, root, rotations, local)
+
+
+def _windows_with_hemisphere(q: np.ndarray, window: int, reach: int):
+    """``(start, lo, hi, sign)`` per window of ``window`` frames read with ``reach`` frames
+    of context: ``sign [J]`` is +-1, the product of the hemisphere flips (a quaternion's dot
+    with the one before it below 0) from frame 0 to frame ``lo``, as smooth_motion counts
+    them over the whole motion."""
+    n = len(q)
+    sign, done = np.ones(q.shape[1]), 0
+    for start in range(0, n, window):
+        lo, hi = max(0, start - reach), min(n, start + window + reach)
+        if lo > done:  # flips between frames done..lo
+            dots = np.sum(q[done + 1:lo + 1] * q[done:lo], axis=-1)
+            sign *= np.prod(np.where(dots < 0, -1.0, 1.0), axis=0)
+            done = lo
+        yield start, lo, hi, sign.copy()
 
 
 def _segments(models: Models, planned: list[PlannedGesture], dropped: list[Dropped],

@@ -14,6 +14,7 @@ absolute position, so readers that add the two (three.js) and readers that do no
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +27,7 @@ from semgest.motion.skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Skelet
 
 _KNOWN_CHANNELS = set(POSITION_CHANNELS) | set(ROTATION_CHANNELS)
 UNIT_SCALE = {"cm": 1.0, "m": 0.01}  # file units per centimetre
+FRAMES_PER_PIECE = 1024  # frames formatted at a time when writing: bounds the text in memory
 
 # Limits, checked before the arrays they size are allocated. Real rigs have at most a few
 # hundred joints (faces included) nested a few dozen deep; capture runs at 24 to 480 fps.
@@ -391,8 +393,28 @@ def motion_to_channels(motion: Motion, scale: float = 1.0) -> np.ndarray:
 
 def format_bvh(motion: Motion, precision: int = 6, units: str = "cm") -> str:
     """BVH text of ``motion``; lengths in ``units`` (``cm`` or ``m``)."""
+    return "".join(bvh_pieces(motion, precision, units))
+
+
+def bvh_pieces(motion: Motion, precision: int = 6, units: str = "cm",
+               frames_per_piece: int = FRAMES_PER_PIECE) -> Iterator[str]:
+    """The BVH text of ``motion`` in pieces: the hierarchy and header, then the frames
+    ``frames_per_piece`` at a time, so that a long motion is never one string in memory."""
     skel = motion.skeleton
     scale = _unit_scale(units)
+    header, written = _hierarchy_lines(skel, scale, precision)
+    header += ["MOTION", f"Frames: {motion.num_frames}", f"Frame Time: {1.0 / motion.fps:.8f}"]
+    yield "\n".join(header) + "\n"
+    row_fmt = " ".join([f"%.{precision}f"] * skel.num_channels)
+    for start in range(0, motion.num_frames, frames_per_piece):
+        piece = motion.slice(start, min(motion.num_frames, start + frames_per_piece))
+        values = _columns_in_joint_order(motion_to_channels(piece, scale), skel, written)
+        rows = [row_fmt % tuple(row) for row in values.tolist()]  # Python floats format faster
+        yield "\n".join(rows) + "\n"
+
+
+def _hierarchy_lines(skel: Skeleton, scale: float, precision: int) -> tuple[list[str], list[int]]:
+    """The HIERARCHY section's lines, and the joints in the order it lists them."""
     offsets = skel.offsets * scale
     if skel.has_position(0):
         offsets[0] = 0.0  # the root's channels carry its absolute position
@@ -431,11 +453,7 @@ def format_bvh(motion: Motion, precision: int = 6, units: str = "cm") -> str:
         out.extend(joint_lines(k, depth))
         stack.append((k, depth, True))
         stack.extend((c, depth + 1, False) for c in reversed(children[k]))
-    out += ["MOTION", f"Frames: {motion.num_frames}", f"Frame Time: {1.0 / motion.fps:.8f}"]
-    values = _columns_in_joint_order(motion_to_channels(motion, scale), skel, written)
-    row_fmt = " ".join([f"%.{precision}f"] * values.shape[1])
-    out += [row_fmt % tuple(row) for row in values.tolist()]  # Python floats format faster
-    return "\n".join(out) + "\n"
+    return out, written
 
 
 def _columns_in_joint_order(values: np.ndarray, skel: Skeleton, order: list[int]) -> np.ndarray:
@@ -467,10 +485,9 @@ def save_bvh(motion: Motion, path: str | Path, precision: int = 6, units: str = 
         raise MotionFormatError("every rotated joint needs three rotation channels to save", path)
     if not _all_finite(motion):
         raise MotionFormatError("motion has NaN or inf values, refusing to write", path)
-    text = format_bvh(motion, precision, units)
-    with atomic_path(path) as tmp:
-        # UTF-8, as load_bvh reads: joint names need not be ASCII.
-        tmp.write_text(text, encoding="utf-8", newline="\n")
+    with atomic_path(path) as tmp, tmp.open("w", encoding="utf-8", newline="\n") as out:
+        # UTF-8, as load_bvh reads: joint names need not be ASCII. Streamed piece by piece.
+        out.writelines(bvh_pieces(motion, precision, units))
 
 
 def _all_finite(motion: Motion) -> bool:

@@ -2,14 +2,20 @@
 
 The ffmpeg binary is the one shipped by ``imageio-ffmpeg``, so nothing else is needed.
 The file is written to a temporary name and renamed at the end: an error or Ctrl-C leaves
-no half-written video behind.
+no half-written video behind. On Linux ffmpeg is told to die with its parent
+(``PR_SET_PDEATHSIG``), so a killed semgest leaves no encoder running.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
 import math
+import os
+import signal
 import subprocess
+import sys
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -111,7 +117,7 @@ def _encode(renderer: FrameRenderer, n_frames: int, out: Path, audio, progress: 
     cmd = ffmpeg_command(renderer.image_size, renderer.fps, seconds, out, audio)
     with tempfile.TemporaryFile() as log:
         proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                                stderr=log)
+                                stderr=log, preexec_fn=die_with_parent())
         try:
             with contextlib.suppress(BrokenPipeError):  # ffmpeg quit early: its log says why
                 _feed(proc, renderer, n_frames, progress)
@@ -132,3 +138,28 @@ def _feed(proc: subprocess.Popen, renderer: FrameRenderer, n_frames: int,
     for frame in tqdm(range(n_frames), desc="rendering", unit="frame", disable=not progress,
                       leave=False):
         proc.stdin.write(renderer.render(frame).tobytes())
+
+
+_PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
+
+
+def die_with_parent():
+    """A ``preexec_fn`` for :class:`subprocess.Popen` that has the child killed when this
+    process dies (Linux's ``PR_SET_PDEATHSIG``), or None where that is not available.
+
+    libc is loaded here, before the fork: the child only makes the one system call."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
+        prctl = libc.prctl
+    except (OSError, AttributeError):
+        return None
+    parent = os.getpid()
+
+    def in_child() -> None:
+        prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+        if os.getppid() != parent:  # the parent died before the call: nobody would reap us
+            os._exit(1)
+
+    return in_child

@@ -21,6 +21,7 @@ from semgest.errors import SemgestError
 from semgest.io_utils import resolve_inside, write_text_atomic
 from semgest.motion.bvh import MAX_JOINTS
 from semgest.motion.features import (
+    JOINT_DIMS,
     ROOT_DIMS,
     FeatureStats,
     RootOrigin,
@@ -228,32 +229,52 @@ class GestureTokenizer:
     @torch.no_grad()
     def decode_latents(self, latents: dict[str, np.ndarray], num_frames: int | None = None,
                        origin: RootOrigin | None = None) -> Motion:
-        """Motion from (possibly blended) latents ``[L, C]`` per part, at the model's fps."""
+        """Motion from (possibly blended) latents ``[L, C]`` per part, at the model's fps.
+
+        Decoded window by window (see :meth:`_windows`), each window turned into rotations
+        before the next, so the float64 features and rotation matrices of only one window
+        are alive at a time; the root path, which integrates over the whole motion, comes
+        from its own few columns at the end."""
         lengths = {p: len(latents[p]) for p in PARTS}
         if lengths["body"] != lengths["hands"] or lengths["body"] == 0:
             raise SemgestError(f"body and hand latents need equal, non-zero lengths: {lengths}")
-        full = np.zeros((lengths["body"] * self.config.downsample, len(self.stats.mean)))
-        for p in PARTS:
-            z = torch.as_tensor(np.asarray(latents[p]), dtype=torch.float32)
-            full[:, self.layouts[p].columns] = self._decode_windows(p, z)
-        full = full[:num_frames] if num_frames else full
-        return features_to_motion(self.stats.denormalize(full), self.skeleton, self.config.fps,
-                                  origin)
+        d, n = self.config.downsample, lengths["body"]
+        frames = min(n * d, num_frames) if num_frames else n * d
+        z = {p: torch.as_tensor(np.asarray(latents[p]), dtype=torch.float32) for p in PARTS}
+        rotations = np.empty((frames, len(self.skeleton), 4))
+        root_columns = np.empty((frames, ROOT_DIMS + JOINT_DIMS))  # + the root joint's 6D
+        for start, stop, lo, hi in self._windows(n):
+            first, last = start * d, min(frames, stop * d)
+            if first >= last:
+                break
+            block = np.zeros((last - first, len(self.stats.mean)))
+            for p in PARTS:
+                out = self.model.part(p).decoder(z[p][None, lo:hi])[0].numpy()
+                block[:, self.layouts[p].columns] = out[(start - lo) * d:][: last - first]
+            block = self.stats.denormalize(block)
+            rotations[first:last] = features_to_motion(block, self.skeleton,
+                                                       self.config.fps).rotations
+            root_columns[first:last] = block[:, : ROOT_DIMS + JOINT_DIMS]
+        root = features_to_motion(root_columns, self._root_skeleton, self.config.fps, origin)
+        rotations[:, 0] = root.rotations[:, 0]
+        return Motion(self.skeleton, self.config.fps, root.root_translation, rotations)
 
-    def _decode_windows(self, part: str, z: torch.Tensor) -> np.ndarray:
-        """Decoder output ``[L * d, F]`` from latents ``[L, C]``, in windows of
-        ``DECODE_WINDOW`` steps that each see ``DECODE_CONTEXT`` steps either side (beyond the
-        decoder's local attention and convolutions), so memory stays bounded for any length
-        and the result matches a single pass."""
-        decoder, d, n = self.model.part(part).decoder, self.config.downsample, len(z)
+    @staticmethod
+    def _windows(n: int) -> list[tuple[int, int, int, int]]:
+        """``(start, stop, lo, hi)`` token steps: the decoder reads ``[lo, hi)`` and keeps
+        ``[start, stop)``. Windows of ``DECODE_WINDOW`` steps see ``DECODE_CONTEXT`` steps
+        either side (beyond the decoder's local attention and convolutions), so memory stays
+        bounded for any length and the result matches a single pass."""
         if n <= DECODE_WINDOW + 2 * DECODE_CONTEXT:
-            return decoder(z[None])[0].numpy()
-        pieces = []
-        for a in range(0, n, DECODE_WINDOW):
-            lo, hi = max(0, a - DECODE_CONTEXT), min(n, a + DECODE_WINDOW + DECODE_CONTEXT)
-            out = decoder(z[None, lo:hi])[0].numpy()
-            pieces.append(out[(a - lo) * d:(min(n, a + DECODE_WINDOW) - lo) * d])
-        return np.concatenate(pieces)
+            return [(0, n, 0, n)]
+        return [(a, min(n, a + DECODE_WINDOW), max(0, a - DECODE_CONTEXT),
+                 min(n, a + DECODE_WINDOW + DECODE_CONTEXT)) for a in range(0, n, DECODE_WINDOW)]
+
+    @property
+    def _root_skeleton(self) -> Skeleton:
+        """The skeleton's root alone: its features are the root path and the root's 6D."""
+        sk = self.skeleton
+        return Skeleton(sk.names[:1], [-1], sk.offsets[:1], sk.channels[:1])
 
     def decode(self, tokens: Tokens) -> Motion:
         return self.decode_latents(self.latents(tokens), tokens.num_frames, tokens.origin)

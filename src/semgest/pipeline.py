@@ -55,6 +55,7 @@ SAMPLE_SPEECH = PACKAGE_MODELS / "sample" / "speech.flac"
 TIMELINE_FORMAT = "semgest.timeline.v1"
 POST_WINDOW_FRAMES = 4096  # frames smoothed at a time: bounds the temporaries of long motion
 MAX_SENTENCE_WORDS = 40  # the retriever's prompts stay short even without punctuation
+RETRIEVAL_BATCH = 16  # sentences the LLM reads at once
 
 
 @dataclass
@@ -145,18 +146,14 @@ def load_models(model_dir: str | Path | None = None, library=None) -> Models:
     ``None`` is the packaged demo. Raises :class:`SemgestError` naming what is missing or
     does not fit together.
     """
-    import os
-
-    import torch
 
     from semgest.generator import GestureGenerator
     from semgest.library import load_library
     from semgest.library.tokens import TokenLibrary
+    from semgest.threads import ensure_threads
     from semgest.tokenizer import GestureTokenizer
 
-    # Generation and decoding are many small ops: extra threads only wait on each other
-    # (measured 25x slower on a busy 2-core machine). $SEMGEST_THREADS overrides.
-    torch.set_num_threads(int(os.environ.get("SEMGEST_THREADS", "1")))
+    ensure_threads()  # the count the CLI or a batch worker chose, else the default
     folder = Path(model_dir) if model_dir is not None else PACKAGE_MODELS
     if not folder.is_dir():
         raise SemgestError("model folder not found", folder)
@@ -410,7 +407,9 @@ def _retrieve(models: Models, words: Words, options: SynthOptions) -> list:
     sentences = split_sentences(words, max_words=MAX_SENTENCE_WORDS)
     texts = [s.text for s in sentences]
     if hasattr(retriever, "retrieve_many"):  # batched: about twice as fast
-        answers = retriever.retrieve_many(texts)
+        # in batches of a fixed size, so a long transcript does not grow the LLM's memory
+        answers = [a for i in range(0, len(texts), RETRIEVAL_BATCH)
+                   for a in retriever.retrieve_many(texts[i:i + RETRIEVAL_BATCH])]
     else:
         answers = [retriever.retrieve(t) for t in texts]
     return [Placement(sentence.start_index + p.word_index, p.word, p.gesture_id, p.label)

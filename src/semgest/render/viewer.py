@@ -36,6 +36,7 @@ from semgest.motion.gltf import glb_bytes
 from semgest.motion.motion import Motion
 from semgest.render.output import output_file
 from semgest.render.style import DEFAULT_STYLE, Style
+from semgest.render.video import die_with_parent
 
 DATA_FORMAT = "semgest-viewer/2"
 DEFAULT_FPS = 30.0
@@ -298,7 +299,8 @@ class _AudioJob:
             try:
                 self.proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL,
                                              stdout=subprocess.DEVNULL,
-                                             stderr=subprocess.DEVNULL)
+                                             stderr=subprocess.DEVNULL,
+                                             preexec_fn=die_with_parent())
             except OSError:
                 self.proc = None
         return self

@@ -29,9 +29,8 @@ torch.set_num_threads(1)
 SR = 16000
 
 
-@pytest.fixture(scope="module")
-def model_dir(tmp_path_factory) -> Path:
-    root = tmp_path_factory.mktemp("models")
+def write_tiny_models(root: Path) -> Path:
+    """An untrained tiny tokenizer and a generator that fits it, saved under ``root``."""
     torch.manual_seed(0)
     motion = synthetic_motion(120)
     stats = FeatureStats.fit([motion_to_features(motion)[0]])
@@ -44,6 +43,11 @@ def model_dir(tmp_path_factory) -> Path:
                              "fps": t.fps})
     GestureGenerator(cfg).save_pretrained(root / "generator")
     return root
+
+
+@pytest.fixture(scope="module")
+def model_dir(tmp_path_factory) -> Path:
+    return write_tiny_models(tmp_path_factory.mktemp("models"))
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,6 @@ import sys
 from pathlib import Path
 
 import pytest
-import torch
 from fuzz_tools import MAX_RSS_GB, TALLY, peak_rss_gb
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -37,23 +36,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tokenizer"))
 @pytest.fixture(scope="session")
 def tiny_models(tmp_path_factory) -> Path:
     """An untrained tiny tokenizer and generator saved under one folder."""
-    from tokenizer_fakes import synthetic_motion
+    from synthesis_fixtures import write_tiny_models
 
-    from semgest.generator import GestureGenerator, get_preset
-    from semgest.generator.config import GeneratorConfig
-    from semgest.motion.features import FeatureStats, motion_to_features
-    from semgest.tokenizer import GestureTokenizer
-    from semgest.tokenizer import get_preset as tokenizer_preset
-
-    root = tmp_path_factory.mktemp("models")
-    torch.manual_seed(0)
-    motion = synthetic_motion(120)
-    stats = FeatureStats.fit([motion_to_features(motion)[0]])
-    tok = GestureTokenizer(tokenizer_preset("tiny").model, motion.skeleton, stats)
-    tok.save_pretrained(root / "tokenizer")
-    t = tok.config
-    cfg = GeneratorConfig(**{**get_preset("tiny").model.to_dict(), "codebooks": t.num_quantizers,
-                             "codebook_size": t.codebook_size, "downsample": t.downsample,
-                             "fps": t.fps})
-    GestureGenerator(cfg).save_pretrained(root / "generator")
-    return root
+    return write_tiny_models(tmp_path_factory.mktemp("models"))

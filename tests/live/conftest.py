@@ -13,14 +13,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "pipeline"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from pipeline_fakes import FakeRetriever
-from tokenizer_fakes import synthetic_motion
 
-from semgest.generator import GestureGenerator, get_preset
-from semgest.generator.config import GeneratorConfig
-from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.pipeline import load_models
-from semgest.tokenizer import GestureTokenizer
-from semgest.tokenizer import get_preset as tokenizer_preset
+from synthesis_fixtures import write_tiny_models
 
 torch.set_num_threads(1)
 SR = 16000
@@ -28,19 +23,7 @@ SR = 16000
 
 @pytest.fixture(scope="session")
 def model_dir(tmp_path_factory) -> Path:
-    root = tmp_path_factory.mktemp("models")
-    torch.manual_seed(0)
-    motion = synthetic_motion(120)
-    stats = FeatureStats.fit([motion_to_features(motion)[0]])
-    tok = GestureTokenizer(tokenizer_preset("tiny").model, motion.skeleton, stats)
-    tok.encode(motion)
-    tok.save_pretrained(root / "tokenizer")
-    t = tok.config
-    cfg = GeneratorConfig(**{**get_preset("tiny").model.to_dict(), "codebooks": t.num_quantizers,
-                             "codebook_size": t.codebook_size, "downsample": t.downsample,
-                             "fps": t.fps})
-    GestureGenerator(cfg).save_pretrained(root / "generator")
-    return root
+    return write_tiny_models(tmp_path_factory.mktemp("models"))
 
 
 @pytest.fixture(scope="session")

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from fuzz_tools import MAX_RSS_GB, TALLY, peak_rss_gb
+from fuzz_tools import MAX_RSS_GROWTH_GB, TALLY, peak_rss_gb
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -25,8 +25,12 @@ def pytest_terminal_summary(terminalreporter):
 
 @pytest.fixture(autouse=True)
 def _bounded_memory():
+    # The peak is the process's: in a whole-suite run other tests' models count too, so a
+    # test is held to what it adds to the peak so far.
+    before = peak_rss_gb()
     yield
-    assert peak_rss_gb() < MAX_RSS_GB, f"peak RSS {peak_rss_gb():.2f} GB"
+    grown = peak_rss_gb() - before
+    assert grown < MAX_RSS_GROWTH_GB, f"peak RSS grew {grown:.2f} GB in one test"
 
 
 # -- tiny models --------------------------------------------------------------------------

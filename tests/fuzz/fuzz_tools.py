@@ -17,7 +17,7 @@ import pytest
 from semgest.errors import SemgestError
 
 HANG_SECONDS = 5.0  # one input of a fuzz case; every honest one takes milliseconds
-MAX_RSS_GB = 3.0  # the whole fuzz run, torch included
+MAX_RSS_GROWTH_GB = 1.0  # what one fuzz test may add to the process's peak
 
 TALLY: dict[str, Counter] = defaultdict(Counter)
 

@@ -32,6 +32,17 @@ def barrier() -> None:
         dist.barrier()
 
 
+def in_process_group() -> bool:
+    return dist.is_available() and dist.is_initialized()
+
+
+def leave_distributed() -> None:
+    """Leave the process group: its communication threads must end before the interpreter
+    does, or a rank can abort at exit ("terminate called without an active exception")."""
+    if in_process_group():
+        dist.destroy_process_group()
+
+
 def wrap_data_parallel(model: torch.nn.Module, world: int) -> torch.nn.Module:
     """The module the forward pass goes through: DDP syncs the gradients across ranks."""
     if world <= 1:

@@ -22,6 +22,8 @@ from semgest.training.checkpoint import (
 from semgest.training.config import FIRST_CHECKPOINT_MINUTES
 from semgest.training.distributed import (
     barrier,
+    in_process_group,
+    leave_distributed,
     mean_across_ranks,
     setup_distributed,
     wrap_data_parallel,
@@ -91,6 +93,7 @@ def run_training(task: TrainTask, out_dir: str | Path, *, resume: bool = False,
                  max_minutes: float | None = None, progress: bool = True) -> Path:
     """Train ``task`` into ``out_dir`` (with ``resume``: from its last checkpoint)."""
     out_dir = Path(out_dir)
+    joins_group = not in_process_group()  # a group we join here we also leave
     rank, world = setup_distributed()
     task.rank, task.world, task.out_dir = rank, world, out_dir
     checkpoint = find_checkpoint(out_dir) if resume else None
@@ -115,6 +118,8 @@ def run_training(task: TrainTask, out_dir: str | Path, *, resume: bool = False,
         task.export(out_dir, state)
         task.on_end(out_dir, state)
     barrier()
+    if joins_group:
+        leave_distributed()
     return out_dir
 
 

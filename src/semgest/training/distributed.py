@@ -37,9 +37,11 @@ def in_process_group() -> bool:
 
 
 def leave_distributed() -> None:
-    """Leave the process group: its communication threads must end before the interpreter
-    does, or a rank can abort at exit ("terminate called without an active exception")."""
-    if in_process_group():
+    """Leave the process group when torchrun started this process: its communication
+    threads must end before the interpreter does, or a rank can abort at exit ("terminate
+    called without an active exception"). Ranks started otherwise (``mp.spawn``) keep it:
+    there, destroying it can wait for a peer that has already gone."""
+    if in_process_group() and "TORCHELASTIC_RUN_ID" in os.environ:
         dist.destroy_process_group()
 
 

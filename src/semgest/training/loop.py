@@ -93,7 +93,7 @@ def run_training(task: TrainTask, out_dir: str | Path, *, resume: bool = False,
                  max_minutes: float | None = None, progress: bool = True) -> Path:
     """Train ``task`` into ``out_dir`` (with ``resume``: from its last checkpoint)."""
     out_dir = Path(out_dir)
-    joins_group = not in_process_group()  # a group we join here we also leave
+    joins_group = not in_process_group()  # a group we join under torchrun we also leave
     rank, world = setup_distributed()
     task.rank, task.world, task.out_dir = rank, world, out_dir
     checkpoint = find_checkpoint(out_dir) if resume else None

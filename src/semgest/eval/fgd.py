@@ -44,11 +44,10 @@ from semgest.training import (
     TrainTask,
     WindowSampler,
     append_jsonl,
-    read_checkpoint_config,
     resolve_preset,
+    resumed_configs,
     run_training,
     split_clips,
-    with_overrides,
 )
 
 FORMAT = "semgest.fgd_encoder.v1"
@@ -255,13 +254,9 @@ class FGDTask(TrainTask):
         self.spec, self.preset, self.run, self.max_steps = spec, preset, run, max_steps
 
     def configure(self, checkpoint: Path | None) -> None:
-        if checkpoint is not None:  # the settings of the run being continued win
-            saved = read_checkpoint_config(checkpoint)
-            try:
-                self.run = FGDPreset(FGDConfig.from_dict(saved["config"]), with_overrides(
-                    FGDTrainConfig.from_dict(saved["train"]), max_steps=self.max_steps))
-            except (KeyError, TypeError, ValueError) as exc:
-                raise SemgestError(f"bad checkpoint config ({exc})", checkpoint) from None
+        if checkpoint is not None:
+            self.run = FGDPreset(*resumed_configs(checkpoint, FGDConfig, FGDTrainConfig,
+                                                  self.max_steps))
         self.config = self.run.train
 
     def build(self, checkpoint: Path | None) -> None:

@@ -62,10 +62,9 @@ from semgest.training import (
     BaseTrainConfig,
     TrainState,
     TrainTask,
-    read_checkpoint_config,
     resolve_preset,
+    resumed_configs,
     run_training,
-    with_overrides,
 )
 
 FORMAT = "semgest.sc_encoder.v1"
@@ -477,13 +476,9 @@ class SCTask(TrainTask):
         self.spec, self.preset, self.run, self.max_steps = spec, preset, run, max_steps
 
     def configure(self, checkpoint: Path | None) -> None:
-        if checkpoint is not None:  # the settings of the run being continued win
-            saved = read_checkpoint_config(checkpoint)
-            try:
-                self.run = SCPreset(SCConfig.from_dict(saved["config"]), with_overrides(
-                    SCTrainConfig.from_dict(saved["train"]), max_steps=self.max_steps))
-            except (KeyError, TypeError, ValueError) as exc:
-                raise SemgestError(f"bad checkpoint config ({exc})", checkpoint) from None
+        if checkpoint is not None:
+            self.run = SCPreset(*resumed_configs(checkpoint, SCConfig, SCTrainConfig,
+                                                 self.max_steps))
         self.config = self.run.train
 
     def build(self, checkpoint: Path | None) -> None:

@@ -58,9 +58,9 @@ from semgest.training import (
     read_checkpoint_config,
     replace_folder,
     resolve_preset,
+    resumed_configs,
     run_training,
     split_clips,
-    with_overrides,
 )
 
 BEST_DEV_DIR = "best_dev"  # the model with the lowest dev loss so far
@@ -95,12 +95,8 @@ class GeneratorTask(TrainTask):
         if saved.get("tokenizer_hash") != expected_hash:
             raise SemgestError("the checkpoint was trained on other tokens (its tokenizer "
                                "differs); start a new run instead of --resume", checkpoint)
-        try:
-            self.model_config = GeneratorConfig.from_dict(saved["config"])
-            self.config = with_overrides(GeneratorTrainConfig.from_dict(saved["train"]),
-                                         max_steps=self.max_steps)
-        except (KeyError, TypeError, ValueError) as exc:
-            raise SemgestError(f"bad checkpoint config ({exc})", checkpoint) from None
+        self.model_config, self.config = resumed_configs(
+            checkpoint, GeneratorConfig, GeneratorTrainConfig, self.max_steps, saved)
 
     def build(self, checkpoint: Path | None) -> None:
         cfg, tcfg = self.model_config, self.config

@@ -31,11 +31,10 @@ from semgest.training import (
     TrainTask,
     WindowSampler,
     learning_rate,
-    read_checkpoint_config,
     resolve_preset,
+    resumed_configs,
     run_training,
     split_clips,
-    with_overrides,
 )
 
 SPLIT_FILE = "split.json"
@@ -117,15 +116,9 @@ class TokenizerTask(TrainTask):
         self.start: GestureTokenizer | None = None
 
     def configure(self, checkpoint: Path | None) -> None:
-        if checkpoint is not None:  # the settings of the run being continued win
-            saved = read_checkpoint_config(checkpoint)
-            try:
-                self.run = Preset(TokenizerConfig.from_dict(saved["config"]),
-                                  TrainConfig.from_dict(saved["train"]))
-            except (KeyError, TypeError, ValueError) as exc:
-                raise SemgestError(f"bad checkpoint config ({exc})", checkpoint) from None
-            self.run = Preset(self.run.model, with_overrides(self.run.train,
-                                                             max_steps=self.max_steps))
+        if checkpoint is not None:
+            self.run = Preset(*resumed_configs(checkpoint, TokenizerConfig, TrainConfig,
+                                               self.max_steps))
         elif self.init_from:
             self.start = GestureTokenizer.from_pretrained(self.init_from)
             self.run = Preset(with_preset_upkeep(self.start.config, self.run.model),

@@ -7,6 +7,7 @@ from semgest.training.checkpoint import (
     find_checkpoint,
     read_checkpoint_config,
     replace_folder,
+    resumed_configs,
     save_checkpoint,
 )
 from semgest.training.config import BaseTrainConfig, resolve_preset, with_overrides
@@ -17,8 +18,26 @@ from semgest.training.sampling import WindowSampler, split_clips
 from semgest.training.schedule import Deadline, learning_rate
 
 __all__ = [
-    "CHECKPOINT", "LOG_FILE", "BaseTrainConfig", "Deadline", "TrainState", "TrainTask",
-    "WindowSampler", "append_jsonl", "find_checkpoint", "learning_rate", "mean_across_ranks",
-    "read_checkpoint_config", "read_log", "replace_folder", "resolve_preset", "run_training",
-    "save_checkpoint", "setup_distributed", "split_clips", "truncate_log", "with_overrides",
+    "CHECKPOINT",
+    "LOG_FILE",
+    "BaseTrainConfig",
+    "Deadline",
+    "TrainState",
+    "TrainTask",
+    "WindowSampler",
+    "append_jsonl",
+    "find_checkpoint",
+    "learning_rate",
+    "mean_across_ranks",
+    "read_checkpoint_config",
+    "read_log",
+    "replace_folder",
+    "resolve_preset",
+    "resumed_configs",
+    "run_training",
+    "save_checkpoint",
+    "setup_distributed",
+    "split_clips",
+    "truncate_log",
+    "with_overrides",
 ]

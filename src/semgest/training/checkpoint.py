@@ -21,6 +21,7 @@ import torch
 
 from semgest.errors import SemgestError
 from semgest.io_utils import write_text_atomic
+from semgest.training.config import with_overrides
 
 CHECKPOINT = "checkpoint"
 TRAINER_FILE = "trainer.json"
@@ -179,6 +180,19 @@ def _restore_rng(tensors: dict[str, torch.Tensor], path: Path) -> None:
     except (KeyError, RuntimeError, TypeError, ValueError) as exc:
         raise SemgestError(f"bad RNG state in the checkpoint ({exc}); start a new run "
                            "instead of --resume", path) from None
+
+
+def resumed_configs(checkpoint: Path, model_cls, train_cls, max_steps: int | None = None,
+                    saved: dict[str, Any] | None = None) -> tuple[Any, Any]:
+    """The model and training settings the run being continued was saved with (they win
+    over the preset's), ``max_steps`` overriding; ``saved`` if already read."""
+    saved = saved if saved is not None else read_checkpoint_config(checkpoint)
+    try:
+        model = model_cls.from_dict(saved["config"])
+        train = with_overrides(train_cls.from_dict(saved["train"]), max_steps=max_steps)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise SemgestError(f"bad checkpoint config ({exc})", checkpoint) from None
+    return model, train
 
 
 def read_checkpoint_config(path: Path) -> dict[str, Any]:

@@ -39,7 +39,7 @@ from semgest.align import (
     PlannedGesture,
     keep_idle_arms,
     merge_latents,
-    place,
+    place_strokes,
     plan_merges,
     ramp_steps,
     restore_hand_shapes,
@@ -484,23 +484,12 @@ def _windows_with_hemisphere(q: np.ndarray, window: int, reach: int):
 
 def _segments(models: Models, planned: list[PlannedGesture], dropped: list[Dropped],
               num_steps: int, custom: dict[str, dict[str, np.ndarray]]):
-    rate = models.generator.config.token_rate
-    segments, kept = [], []
-    for g in planned:
-        try:
-            latents = custom.get(g.gesture_id) or models.token_library.tokens(
-                g.gesture_id, g.variant).latents
-        except SemgestError as exc:
-            dropped.append(Dropped(g.gesture_id, g.word_index, f"no stroke tokens: {exc}"))
-            continue
-        seg = place(g, latents, rate, num_steps)
-        if seg is None:
-            dropped.append(Dropped(g.gesture_id, g.word_index, "the stroke is longer than "
-                                   "the generated motion"))
-            continue
-        segments.append(seg)
-        kept.append(g)
-    return segments, kept
+    def stroke_latents(g: PlannedGesture):
+        return custom.get(g.gesture_id) or models.token_library.tokens(
+            g.gesture_id, g.variant).latents
+
+    return place_strokes(planned, stroke_latents, models.generator.config.token_rate,
+                         num_steps, dropped)
 
 
 def _stroke_motion(models: Models, gesture: PlannedGesture, custom: dict):

@@ -7,6 +7,7 @@ from semgest.align.merge import (
     keep_idle_arms,
     merge_latents,
     place,
+    place_strokes,
     ramp_steps,
     ramp_weights,
     restore_hand_shapes,
@@ -23,6 +24,6 @@ from semgest.align.when import (
 __all__ = [
     "BEAT_SEARCH_S", "LEAD_FRACTION", "RAMP_SECONDS", "Dropped", "PlannedGesture", "Segment",
     "keep_idle_arms",
-    "merge_latents", "merge_time", "place", "plan_merges", "ramp_steps", "ramp_weights",
-    "restore_hand_shapes",
+    "merge_latents", "merge_time", "place", "place_strokes", "plan_merges", "ramp_steps",
+    "ramp_weights", "restore_hand_shapes",
 ]

@@ -28,7 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semgest.align.when import BEAT_SEARCH_S, LEAD_FRACTION, PlannedGesture
+from semgest.align.when import BEAT_SEARCH_S, LEAD_FRACTION, Dropped, PlannedGesture
+from semgest.errors import SemgestError
 from semgest.motion.motion import Motion
 
 W_LOW, W_HIGH = 0.3, 0.7
@@ -71,6 +72,29 @@ def place(gesture: PlannedGesture, stroke_latents: dict[str, np.ndarray], token_
         return None
     first = round(gesture.merge_time * token_rate - 0.75 * length)
     return Segment(gesture, min(max(first, 0), num_steps - length), stroke_latents)
+
+
+def place_strokes(planned: list[PlannedGesture], stroke_latents, token_rate: float,
+                  num_steps: int, dropped: list[Dropped]
+                  ) -> tuple[list[Segment], list[PlannedGesture]]:
+    """The segments of the gestures whose stroke tokens exist and fit in ``num_steps``, and
+    those gestures; the others go to ``dropped`` with the reason. ``stroke_latents(g)``
+    gives a gesture's stroke latents per part, or raises :class:`SemgestError`."""
+    segments, kept = [], []
+    for g in planned:
+        try:
+            latents = stroke_latents(g)
+        except SemgestError as exc:
+            dropped.append(Dropped(g.gesture_id, g.word_index, f"no stroke tokens: {exc}"))
+            continue
+        seg = place(g, latents, token_rate, num_steps)
+        if seg is None:
+            dropped.append(Dropped(g.gesture_id, g.word_index, "the stroke is longer than "
+                                   "the generated motion"))
+            continue
+        segments.append(seg)
+        kept.append(g)
+    return segments, kept
 
 
 def merge_latents(raw: dict[str, np.ndarray], segments: list[Segment], *, ramp: int,

@@ -36,7 +36,7 @@ from semgest.align.merge import (
     keep_idle_arms,
     lookahead_seconds,
     merge_latents,
-    place,
+    place_strokes,
     ramp_steps,
     restore_hand_shapes,
     shifted,
@@ -244,28 +244,15 @@ class LiveSession:
             self.state.placements, Words(self.state.words), np.asarray(self.state.beats),
             duration, self.stroke_s, beat_snap=self.options.beat_snap,
             search_s=self.options.search_seconds, hands_of=self.models.library.hands)
-        segments, kept = [], []
-        for g in planned:
-            latents = self._stroke(g, dropped)
-            if latents is None:
-                continue
-            seg = place(g, latents, self.rate, self.steps if final else 1 << 30)
-            if seg is None:
-                dropped.append(Dropped(g.gesture_id, g.word_index, "the stroke is longer "
-                                       "than the generated motion"))
-                continue
-            segments.append(seg)
-            kept.append(g)
+        segments, kept = place_strokes(planned, self._stroke, self.rate,
+                                       self.steps if final else 1 << 30, dropped)
         return segments, kept, dropped
 
-    def _stroke(self, g: PlannedGesture, dropped: list[Dropped]):
+    def _stroke(self, g: PlannedGesture):
+        """The gesture's stroke latents, read once per session (raises SemgestError)."""
         key = (g.gesture_id, g.variant)
         if key not in self._strokes:
-            try:
-                self._strokes[key] = self.models.token_library.tokens(*key).latents
-            except SemgestError as exc:
-                dropped.append(Dropped(g.gesture_id, g.word_index, f"no stroke tokens: {exc}"))
-                return None
+            self._strokes[key] = self.models.token_library.tokens(*key).latents
         return self._strokes[key]
 
     def _reach(self, seg) -> tuple[int, int]:

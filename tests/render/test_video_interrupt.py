@@ -18,12 +18,16 @@ pytest.importorskip("imageio_ffmpeg")
 
 SRC = Path(os.environ.get("MEMTEST_SRC", Path(__file__).resolve().parents[2] / "src"))
 RENDER_LONG_VIDEO = textwrap.dedent("""
+    import signal
     import sys
     import numpy as np
     from semgest.motion.motion import Motion
     from semgest.motion.skeletons import default_skeleton
     from semgest.render.video import render_video
 
+    # Ctrl-C as in a terminal, even when this test runs in a background job, whose
+    # children inherit SIGINT ignored.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     sk = default_skeleton()
     q = np.zeros((30000, len(sk), 4)); q[..., 3] = 1.0
     render_video(Motion(sk, 30.0, np.zeros((30000, 3)), q), sys.argv[1], size=(64, 64),

@@ -324,3 +324,32 @@ def test_a_results_folder_that_is_a_file_is_a_clear_error(tmp_path):
     (tmp_path / "results").write_text("not a folder")
     with pytest.raises(SemgestError, match="cannot use it as the results folder"):
         build_app(tmp_path)
+
+
+def test_models_load_once_when_two_threads_ask_at_the_same_time():
+    import threading
+    import time
+
+    from semgest.serve.app import load_once
+
+    calls = []
+
+    def slow_load():
+        calls.append(threading.get_ident())
+        time.sleep(0.2)
+        return object()
+
+    get = load_once(slow_load)
+    got = []
+    threads = [threading.Thread(target=lambda: got.append(get())) for _ in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(calls) == 1 and len(got) == 3 and got[0] is got[1] is got[2]
+
+    failing = load_once(lambda: calls.append("x") or 1 / 0)
+    for _ in range(2):
+        with pytest.raises(ZeroDivisionError):
+            failing()
+    assert calls.count("x") == 2  # a failed load is tried again, not cached

@@ -16,10 +16,10 @@ the vendored three.js build that draws it.
 from __future__ import annotations
 
 import contextlib
-import functools
 import importlib.resources
 import ipaddress
 import logging
+import threading
 from collections.abc import AsyncIterator, Callable, Iterable
 from pathlib import Path
 from typing import Any
@@ -388,13 +388,30 @@ def is_loopback(host: str) -> bool:
         return False
 
 
+def load_once(load: Callable[[], Any]) -> Callable[[], Any]:
+    """``load`` run at most once however many threads ask at the same time: the jobs' worker
+    and a live stream opened while the models load wait for the one load (two loads at once
+    would double the memory and race inside transformers' lazy imports). A load that
+    fails is tried again by the next caller."""
+    lock = threading.Lock()
+    loaded: list[Any] = []
+
+    def get() -> Any:
+        with lock:
+            if not loaded:
+                loaded.append(load())
+            return loaded[0]
+
+    return get
+
+
 def run(host: str = "127.0.0.1", port: int = 8000, results_dir: str | Path = "semgest-results",
         *, model: str | Path | None = None, library: str | Path | None = None,
         max_queue: int = 4, max_upload_mb: float = 50, video: bool = True,
         log_level: str = "info") -> None:
     """``semgest serve``: load the models in the background and serve the app with uvicorn
     until interrupted. Listens on localhost unless ``host`` says otherwise."""
-    @functools.lru_cache(maxsize=1)  # one set of models for the jobs and the live stream
+    @load_once  # one set of models for the jobs and the live stream
     def load_synthesizer():
         from semgest.api import Synthesizer  # the heavy import happens in the worker thread
 

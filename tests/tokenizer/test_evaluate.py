@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from tokenizer_fakes import synthetic_motion
@@ -9,8 +11,10 @@ from tokenizer_fakes import synthetic_motion
 from semgest.errors import SemgestError
 from semgest.tokenizer import GestureTokenizer
 from semgest.tokenizer.evaluate import (
+    Metrics,
     evaluate_tokenizer,
     mean_jerk,
+    on_skeleton,
     perplexity,
     render_comparison,
     wrist_frame_fingers,
@@ -75,3 +79,15 @@ def test_a_real_seg_clip_round_trips_through_an_untrained_tokenizer(seg_dir, tra
     out = tok.reconstruct(clip.motion)
     assert out.num_frames == clip.motion.num_frames
     assert out.skeleton.names == clip.motion.skeleton.names
+
+
+def test_bone_lengths_of_the_clip_are_not_counted_as_reconstruction_error():
+    gt = synthetic_motion(12)
+    bones = replace(gt.skeleton, offsets=gt.skeleton.offsets * 1.2)
+    rec = on_skeleton(gt, bones)  # perfect rotations, the tokenizer's longer bones
+    assert np.allclose(on_skeleton(rec, gt.skeleton).positions(), gt.positions())
+    metrics = Metrics(1, 4)
+    metrics.add_positions(gt, on_skeleton(rec, gt.skeleton), "")
+    metrics.add_positions(gt, rec, "_own_bones")
+    assert metrics.mean("body") == pytest.approx(0.0, abs=1e-9)
+    assert metrics.mean("body_own_bones") > 1.0  # the bones alone move the joints by cm

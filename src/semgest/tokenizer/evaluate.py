@@ -2,6 +2,9 @@
 
 Metrics (one JSON object): ``mpjpe_body_cm`` (body joints, root-relative), ``mpjpe_hands_cm``
 (finger joints in their wrist's frame, so only the hand network's error counts),
+both with the reconstructed rotations posed on the clip's own skeleton, so that a clip
+whose bones differ in length from the tokenizer's counts only the rotations' error
+(``mpjpe_body_own_bones_cm`` / ``mpjpe_hands_own_bones_cm``: posed on the tokenizer's),
 ``angle_error_deg`` (geodesic, all joints' local rotations), ``jitter_ratio`` (mean jerk of
 the reconstruction over that of the ground truth), and per part and level ``perplexity``
 and ``dead_codes`` (fraction of a codebook never used on the split); ``dead_codes_training``
@@ -68,13 +71,9 @@ class Metrics:
         return self.sums[key] / max(self.counts[key], 1)
 
     def add_clip(self, gt: Motion, rec: Motion, tokens) -> None:
-        body = gt.skeleton.body_joints[1:]  # the root is the reference point
-        rel_gt = gt.positions() - gt.root_translation[:, None]
-        rel_rec = rec.positions() - rec.root_translation[:, None]
-        err = np.linalg.norm(rel_gt[:, body] - rel_rec[:, body], axis=-1)
-        self.add("body", float(err.sum()), err.size)
-        hands = np.linalg.norm(wrist_frame_fingers(gt) - wrist_frame_fingers(rec), axis=-1)
-        self.add("hands", float(hands.sum()), hands.size)
+        posed = on_skeleton(rec, gt.skeleton)
+        for suffix, motion in (("", posed), ("_own_bones", rec)):
+            self.add_positions(gt, motion, suffix)
         angles = quat_angle_deg(gt.rotations, rec.rotations)
         self.add("angle", float(angles.sum()), angles.size)
         root = np.linalg.norm(gt.root_translation - rec.root_translation, axis=-1)
@@ -86,16 +85,34 @@ class Metrics:
             for level, row in enumerate(codes):
                 self.codes[p][level] += np.bincount(row, minlength=self.codes[p].shape[1])
 
+    def add_positions(self, gt: Motion, rec: Motion, suffix: str) -> None:
+        body = gt.skeleton.body_joints[1:]  # the root is the reference point
+        rel_gt = gt.positions() - gt.root_translation[:, None]
+        rel_rec = rec.positions() - rec.root_translation[:, None]
+        err = np.linalg.norm(rel_gt[:, body] - rel_rec[:, body], axis=-1)
+        self.add("body" + suffix, float(err.sum()), err.size)
+        hands = np.linalg.norm(wrist_frame_fingers(gt) - wrist_frame_fingers(rec), axis=-1)
+        self.add("hands" + suffix, float(hands.sum()), hands.size)
+
     def summary(self) -> dict[str, Any]:
         return {
             "mpjpe_body_cm": self.mean("body"),
             "mpjpe_hands_cm": self.mean("hands"),
+            "mpjpe_body_own_bones_cm": self.mean("body_own_bones"),
+            "mpjpe_hands_own_bones_cm": self.mean("hands_own_bones"),
             "angle_error_deg": self.mean("angle"),
             "root_error_cm": self.mean("root"),
             "jitter_ratio": self.mean("jerk_rec") / max(self.mean("jerk_gt"), 1e-12),
             "perplexity": {p: [perplexity(c) for c in self.codes[p]] for p in PARTS},
             "dead_codes": {p: [float((c == 0).mean()) for c in self.codes[p]] for p in PARTS},
         }
+
+
+def on_skeleton(motion: Motion, skeleton) -> Motion:
+    """``motion``'s rotations and root path posed on ``skeleton`` (same joints, own bones)."""
+    if list(skeleton.names) != list(motion.skeleton.names):
+        return motion
+    return Motion(skeleton, motion.fps, motion.root_translation, motion.rotations)
 
 
 def perplexity(counts: np.ndarray) -> float:

@@ -695,7 +695,8 @@ def _data_synthetic(args: argparse.Namespace) -> None:
 def _data_coverage(args: argparse.Namespace) -> None:
     from semgest.data.coverage import build_coverage
 
-    count = build_coverage(args.output, minutes=args.minutes, seed=args.seed)
+    count = build_coverage(args.output, minutes=args.minutes, seed=args.seed,
+                           joint_space=args.joint_space)
     print(f"wrote {args.output}: {count} clips of pose-space coverage motion")
 
 
@@ -718,6 +719,9 @@ def _add_data_commands(sub) -> None:
     cov.add_argument("-o", "--output", type=Path, required=True, help="folder to write")
     cov.add_argument("--minutes", type=float, default=30.0, help="how much (default 30)")
     cov.add_argument("--seed", type=int, default=0, help="random seed")
+    cov.add_argument("--joint-space", type=float, default=0.0, metavar="FRACTION",
+                     help="share of the clips whose every joint's rotation also wanders "
+                     "(other rotations than our IK picks for the same pose; default 0)")
     cov.set_defaults(func=_data_coverage)
     syn.set_defaults(func=_data_synthetic)
 

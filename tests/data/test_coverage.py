@@ -9,11 +9,14 @@ from semgest.data.coverage import (
     SHOULDER,
     TORSO_CM,
     build_coverage,
+    coverage_clip,
     coverage_keys,
     reachable_target,
+    wander_limits,
 )
 from semgest.eval.motion_stats import body_frame_positions
 from semgest.motion.bvh import load_bvh
+from semgest.motion.rotations import quat_angle_deg
 
 
 def test_targets_fill_the_reach_but_stay_out_of_the_torso():
@@ -42,3 +45,25 @@ def test_build_writes_clips_that_move_everywhere(tmp_path):
     wrist = body[:, motion.skeleton.index("RightWrist")]
     assert np.ptp(wrist[:, 1]) > 40.0 and np.ptp(wrist[:, 0]) > 30.0
     assert build_coverage(tmp_path, minutes=0.3, progress=False) == 2  # kept, not redone
+
+
+def test_joint_space_clips_turn_every_joint_within_its_limit():
+    ik = coverage_clip(4, seconds=4.0)
+    wandering = coverage_clip(4, seconds=4.0, joint_space=True)
+    np.testing.assert_allclose(wandering.root_translation, ik.root_translation)
+    offset = quat_angle_deg(ik.rotations, wandering.rotations)  # [T, J] degrees
+    limits = np.degrees(wander_limits(ik.skeleton.names))
+    assert np.all(offset.max(axis=0) <= limits + 1e-6)
+    names = ik.skeleton.names
+    for joint in ("Hips", "LeftCollar", "RightShoulder", "LeftElbow", "RightKnee"):
+        j = names.index(joint)
+        assert offset[:, j].max() > 0.4 * limits[j]  # reaches well into its range
+        assert np.abs(np.diff(offset[:, j])).max() < 5.0  # smooth: no jump between frames
+
+
+def test_a_fraction_of_the_built_clips_are_joint_space(tmp_path):
+    build_coverage(tmp_path, minutes=0.4, progress=False, joint_space=0.5)
+    ik = coverage_clip(1)
+    first, second = (load_bvh(tmp_path / f"coverage_000{k}.bvh") for k in (0, 1))
+    assert np.abs(quat_angle_deg(first.rotations, coverage_clip(0).rotations)).max() < 0.1
+    assert quat_angle_deg(second.rotations, ik.rotations).max() > 5.0

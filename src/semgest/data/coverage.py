@@ -10,6 +10,13 @@ None of it imitates speech: it is for the tokenizer, not the generator.
 Each clip is a chain of random keyframes (:mod:`semgest.library.authoring`), a new target
 for each hand every 0.25 to 1.2 s, solved by IK; targets are drawn uniformly in the
 hand's reachable volume in front of, beside, above and partly behind the body.
+
+IK picks one rotation per pose, with no twist in the upper arm, straight legs and a level
+pelvis; a person's capture reaches the same places through other joint rotations (a
+tilted pelvis, turned thighs, raised collars, twist split between shoulder and elbow).
+So clips of the *joint-space* kind also carry a slowly wandering rotation offset on every
+joint (:func:`wander_joints`), and the tokenizer learns to reproduce rotations, not only
+our IK's choice among them.
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ from semgest.library.authoring import AuthoredClip, HandKey, Key, Phases, solve_
 from semgest.library.handshapes import SHAPES
 from semgest.motion.bvh import save_bvh
 from semgest.motion.motion import Motion
+from semgest.motion.rotations import axis_angle_to_quat, quat_mul
 from semgest.motion.skeletons import default_skeleton
 
 CLIP_SECONDS = 8.0
@@ -39,6 +47,15 @@ TORSO_CM = 16.0  # no target closer than this to the spine's axis: not inside th
 ELBOWS = ("down out", "out", "down", "out back", "out down back", "up out", "down in")
 PALMS = ("in", "down", "up", "forward", "back", "out", "in up", "down in")
 FINGERS = ("along", "forward", "up", "in", "out", "down")
+# Largest offset (degrees) the joint-space clips add to a joint's rotation, by joint name
+# prefix; the first matching prefix wins, fingers last.
+WANDER_DEG = (("Hips", 25.0), ("Chest", 15.0), ("Neck", 15.0), ("Head", 25.0),
+              ("LeftCollar", 25.0), ("RightCollar", 25.0), ("LeftShoulder", 60.0),
+              ("RightShoulder", 60.0), ("LeftElbow", 60.0), ("RightElbow", 60.0),
+              ("LeftWrist", 45.0), ("RightWrist", 45.0), ("LeftHip", 35.0),
+              ("RightHip", 35.0), ("LeftKnee", 40.0), ("RightKnee", 40.0),
+              ("LeftAnkle", 25.0), ("RightAnkle", 25.0), ("LeftToe", 10.0),
+              ("RightToe", 10.0), ("LeftFinger", 25.0), ("RightFinger", 25.0))
 
 
 def reachable_target(rng: np.random.Generator) -> np.ndarray:
@@ -63,6 +80,17 @@ def _hand(rng: np.random.Generator) -> HandKey:
                    lift=float(rng.uniform(0.0, 15.0)) if rng.random() < 0.2 else 0.0)
 
 
+def hanging_arm(rng: np.random.Generator) -> HandKey:
+    """The arm hanging nearly straight, from beside the thigh out to an A-pose."""
+    angle = np.radians(rng.uniform(5.0, 50.0))  # away from the vertical, out to the side
+    forward = rng.uniform(-0.15, 0.3)
+    direction = np.array([np.sin(angle), -np.cos(angle), forward])
+    target = SHOULDER + direction / np.linalg.norm(direction) * rng.uniform(48.0, 52.0)
+    return HandKey(at=[float(v) for v in target], elbow="out back",
+                   shape=("relaxed", "flat", "loose_fist", "half_open")[int(rng.integers(4))],
+                   palm=("in", "back", "in up")[int(rng.integers(3))])
+
+
 def coverage_keys(seconds: float, rng: np.random.Generator) -> list[Key]:
     """Keys for both hands, the head and the torso, each part on its own random clock."""
     fps = 60.0
@@ -71,9 +99,10 @@ def coverage_keys(seconds: float, rng: np.random.Generator) -> list[Key]:
         t = rng.uniform(0.2, 0.6)
         while t < seconds - 0.4:
             if part in ("left", "right"):
-                value = _hand(rng) if rng.random() < 0.85 else None  # now and then: rest
-                value = value or HandKey(at=[19.0, -35.0, 2.0], elbow="out back",
-                                         shape="relaxed", palm="in")
+                draw = rng.random()  # mostly anywhere; now and then hanging or at rest
+                value = (_hand(rng) if draw < 0.75 else hanging_arm(rng) if draw < 0.88
+                         else HandKey(at=[19.0, -35.0, 2.0], elbow="out back",
+                                      shape="relaxed", palm="in"))
             else:
                 scale = (15.0, 30.0, 10.0) if part == "head" else (12.0, 20.0, 8.0)
                 value = [float(rng.uniform(-s, s)) for s in scale]
@@ -82,8 +111,47 @@ def coverage_keys(seconds: float, rng: np.random.Generator) -> list[Key]:
     return [Key(t=f / fps, **parts) for f, parts in sorted(by_frame.items())]
 
 
-def coverage_clip(seed: int, seconds: float = CLIP_SECONDS) -> Motion:
-    """One clip on the default skeleton at 60 fps."""
+def wander_limits(names: list[str]) -> np.ndarray:
+    """Each joint's largest offset in radians (0 for a joint no prefix names)."""
+    limits = [next((deg for prefix, deg in WANDER_DEG if name.startswith(prefix)), 0.0)
+              for name in names]
+    return np.radians(limits)
+
+
+def wander_joints(motion: Motion, rng: np.random.Generator, scale: float = 1.0) -> Motion:
+    """``motion`` with a smooth random rotation offset on every joint: a posture held for
+    the whole clip (how a person stands: pelvis tilt, thighs turned, collars raised) plus
+    keyframes every 0.3 to 1.5 s, eased between, within ``WANDER_DEG``."""
+    frames, joints = motion.rotations.shape[:2]
+    limits = wander_limits(motion.skeleton.names) * scale
+    t = np.arange(frames) / motion.fps
+    offsets = np.zeros((frames, joints, 3))
+    for j in np.flatnonzero(limits):
+        keys_t = np.cumsum(rng.uniform(0.3, 1.5, size=int(t[-1] / 0.3) + 2)) - 0.3
+        axes = rng.normal(size=(len(keys_t), 3))
+        axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+        keys = axes * rng.uniform(0.0, 0.6, size=(len(keys_t), 1)) ** 0.5
+        held = rng.normal(size=3) * 0.5
+        for axis in range(3):
+            offsets[:, j, axis] = eased_interp(t, keys_t, keys[:, axis]) + held[axis]
+        offsets[:, j] *= limits[j] / max(1.0, np.linalg.norm(offsets[:, j], axis=1).max())
+    rotations = quat_mul(motion.rotations, axis_angle_to_quat(offsets))
+    return Motion(motion.skeleton, motion.fps, motion.root_translation.copy(), rotations)
+
+
+def eased_interp(t: np.ndarray, keys_t: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Values at ``t`` moving between keyframes with smoothstep easing (zero speed at keys)."""
+    idx = np.clip(np.searchsorted(keys_t, t) - 1, 0, len(keys_t) - 2)
+    span = keys_t[idx + 1] - keys_t[idx]
+    u = np.clip((t - keys_t[idx]) / span, 0.0, 1.0)
+    u = u * u * (3.0 - 2.0 * u)
+    return values[idx] * (1.0 - u) + values[idx + 1] * u
+
+
+def coverage_clip(seed: int, seconds: float = CLIP_SECONDS, joint_space: bool = False
+                  ) -> Motion:
+    """One clip on the default skeleton at 60 fps; ``joint_space``: with every joint's
+    rotation wandering too (:func:`wander_joints`)."""
     rng = np.random.default_rng([seed, 17])
     clip = AuthoredClip.model_construct(duration=seconds, keys=coverage_keys(seconds, rng),
                                         phases=Phases(stroke=(0.0, 0.1), hold=0.1))
@@ -92,22 +160,27 @@ def coverage_clip(seed: int, seconds: float = CLIP_SECONDS) -> Motion:
                          stance_cm=float(rng.uniform(0.0, 14.0)),
                          posture_shift_s=float(rng.uniform(2.0, 5.0)))
     motion = liven_spine(motion, GesturePlan(seconds), style, rng)
-    return shift_weight(motion, plan_postures(seconds, style, seed), style, rng)
+    motion = shift_weight(motion, plan_postures(seconds, style, seed), style, rng)
+    return wander_joints(motion, rng, float(rng.uniform(0.5, 1.0))) if joint_space else motion
 
 
 def build_coverage(out_dir: str | Path, minutes: float = 30.0, seed: int = 0,
-                   progress: bool = True) -> int:
+                   progress: bool = True, joint_space: float = 0.0) -> int:
     """Write ``coverage_NNNN.bvh`` clips adding up to ``minutes`` into ``out_dir`` (a
-    ``folder:`` dataset); clips already there are kept. Returns the number of clips."""
+    ``folder:`` dataset); clips already there are kept. A ``joint_space`` fraction of them
+    (every k-th clip) are of the joint-space kind. Returns the number of clips."""
     from tqdm import tqdm
 
     if not 0 < minutes <= 600:
         raise SemgestError(f"minutes must be within (0, 600], got {minutes}")
+    if not 0.0 <= joint_space <= 1.0:
+        raise SemgestError(f"the joint-space fraction must be within [0, 1], got {joint_space}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     count = max(1, round(minutes * 60 / CLIP_SECONDS))
     for k in tqdm(range(count), desc="coverage clips", unit="clip", disable=not progress):
         path = out_dir / f"coverage_{k:04d}.bvh"
         if not path.is_file():
-            save_bvh(coverage_clip(seed * 100_000 + k), path, precision=4)
+            wander = joint_space > 0 and int((k + 1) * joint_space) > int(k * joint_space)
+            save_bvh(coverage_clip(seed * 100_000 + k, joint_space=wander), path, precision=4)
     return count

@@ -29,7 +29,9 @@ from semgest.eval.metrics import beat_align
 from semgest.eval.motion_stats import compare_statistics, motion_statistics
 from semgest.motion.bvh import save_bvh
 from semgest.motion.files import load_motion
-from semgest.pipeline import SynthOptions, load_models, synthesize
+from semgest.synth.models import load_models
+from semgest.synth.options import SynthOptions
+from semgest.synth.run import synthesize
 
 DATA = Path(os.environ.get("SEMGEST_SHARED_DATA", Path(__file__).parents[2] / "shared/data"))
 REFERENCE = "2_scott_0_1_1"

@@ -41,7 +41,8 @@ def main() -> None:
     args = parser.parse_args()
     warnings.simplefilter("ignore")
     from semgest.live.bench import _warm_tts, bench
-    from semgest.pipeline import SynthOptions, load_models, warm_up
+    from semgest.synth.models import load_models, warm_up
+    from semgest.synth.options import SynthOptions
 
     began = time.perf_counter()
     options = SynthOptions(seed=args.seed)

@@ -3,7 +3,7 @@
     python benchmarks/long_speech.py [--minutes 1 5 20] [--video-minutes 5] [--json]
                                      [--keep DIR] [--src SRC]
 
-The speech is the packaged sample (``semgest.pipeline.SAMPLE_SPEECH``, 20 s) repeated
+The speech is the packaged sample (``semgest.synth.models.SAMPLE_SPEECH``, 20 s) repeated
 until it lasts the asked length, with its word timings shifted to each copy, so forced
 alignment is not timed. Each length runs ``semgest synth --no-video`` in a fresh process
 (imports and model loading included, as a user pays them); ``--video-minutes`` adds runs
@@ -33,7 +33,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 def long_speech(minutes: float, folder: Path) -> tuple[Path, Path]:
     """``speech.wav`` and ``speech.words.json`` of the sample repeated to ``minutes``."""
     sys.path.insert(0, str(SRC))
-    from semgest.pipeline import SAMPLE_SPEECH
+    from semgest.synth.models import SAMPLE_SPEECH
 
     samples, rate = sf.read(str(SAMPLE_SPEECH), dtype="int16")
     words = json.loads(SAMPLE_SPEECH.with_suffix(".words.json").read_text(encoding="utf-8"))

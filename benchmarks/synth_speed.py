@@ -53,7 +53,7 @@ def timed_loading(model_dir, options) -> dict:
     """Load the models and the retriever ``options`` asks for, timing each part: wall
     seconds of ``load_models``, the retriever and its stages (``load_seconds``, or for an
     older tree without it, the same stages timed from outside), and the CPU seconds."""
-    from semgest.pipeline import load_models
+    from semgest.synth.models import load_models
 
     stages = _stage_clocks()
     began, cpu = time.perf_counter(), time.process_time()
@@ -71,13 +71,11 @@ def timed_loading(model_dir, options) -> dict:
 
 
 def _warm_up(models, options) -> float:
-    """``semgest synth``'s one-time costs before synthesis (0 for an older tree)."""
-    import semgest.pipeline
+    """``semgest synth``'s one-time costs before synthesis."""
+    from semgest.synth.models import warm_up
 
-    warm_up = getattr(semgest.pipeline, "warm_up", None)
     began = time.perf_counter()
-    if warm_up is not None:
-        warm_up(models, options)
+    warm_up(models, options)
     return time.perf_counter() - began
 
 
@@ -112,7 +110,7 @@ def _stage_clocks() -> dict:
 def child_loading(model_dir) -> dict:
     """One loading in this (fresh) process, the import of the pipeline included."""
     began, cpu = time.perf_counter(), time.process_time()
-    from semgest.pipeline import SynthOptions
+    from semgest.synth.options import SynthOptions
 
     imported, imported_cpu = time.perf_counter() - began, time.process_time() - cpu
     timings = timed_loading(model_dir, SynthOptions())
@@ -183,7 +181,9 @@ def main() -> None:
         compare_loading(args)
         return
 
-    from semgest.pipeline import SynthOptions, synthesize, write_outputs
+    from semgest.synth.options import SynthOptions
+    from semgest.synth.outputs import write_outputs
+    from semgest.synth.run import synthesize
 
     folder = Path(tempfile.mkdtemp(prefix="synth-speed-"))
     wav, words = speech(args.seconds, folder)

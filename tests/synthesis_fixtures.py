@@ -1,4 +1,4 @@
-"""Synthesis fixtures shared by the pipeline and the result-editing tests: tiny untrained
+"""Synthesis fixtures shared by the synthesis and the result-editing tests: tiny untrained
 models, a 4 s click track with word timings, a fake retriever. A conftest imports them."""
 
 from __future__ import annotations
@@ -13,15 +13,15 @@ import soundfile as sf
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "tokenizer"))
-sys.path.insert(0, str(Path(__file__).resolve().parent / "pipeline"))
+sys.path.insert(0, str(Path(__file__).resolve().parent / "synth"))
 
-from pipeline_fakes import WORDS, FakeRetriever
+from synth_fakes import WORDS, FakeRetriever
 from tokenizer_fakes import synthetic_motion
 
 from semgest.generator import GestureGenerator, get_preset
 from semgest.generator.config import GeneratorConfig
 from semgest.motion.features import FeatureStats, motion_to_features
-from semgest.pipeline import load_models
+from semgest.synth.models import load_models
 from semgest.tokenizer import GestureTokenizer
 from semgest.tokenizer import get_preset as tokenizer_preset
 

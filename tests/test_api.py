@@ -15,7 +15,7 @@ import pytest
 import soundfile as sf
 
 import semgest
-from semgest.pipeline import PACKAGE_MODELS, SAMPLE_SPEECH
+from semgest.synth.models import PACKAGE_MODELS, SAMPLE_SPEECH
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -127,12 +127,12 @@ def test_warnings_are_plain_sentences(capsys):
 
 
 def test_synth_checks_its_inputs_before_loading_models(tmp_path, capsys, monkeypatch):
-    import semgest.pipeline as pipeline
+    import semgest.commands.synth as synth_commands
 
     def no_loading(*args, **kwargs):
         raise AssertionError("models were loaded before the inputs were checked")
 
-    monkeypatch.setattr(pipeline, "load_models", no_loading)
+    monkeypatch.setattr(synth_commands, "load_models", no_loading)
     assert main(["synth", str(tmp_path / "missing.wav")]) == 2
     assert "missing.wav" in capsys.readouterr().err
     audio = tmp_path / "talk.wav"

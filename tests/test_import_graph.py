@@ -128,3 +128,17 @@ def test_no_new_cycles_through_function_local_imports():
         f"(allowed {LOCAL_IMPORT_CYCLES_ALLOWED}); import at module level without a cycle:\n"
         f"{describe(found)}"
     )
+
+
+def test_nothing_inside_imports_the_deprecated_pipeline():
+    modules = all_modules()
+    importers = []
+    for name, path in modules.items():
+        if name == "semgest.pipeline":
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node, _ in import_nodes(tree):
+            if "semgest.pipeline" in imported_modules(node, name, path.name == "__init__.py",
+                                                      modules):
+                importers.append(name)
+    assert importers == []

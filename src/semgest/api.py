@@ -19,13 +19,15 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from semgest import pipeline
 from semgest.audio.transcript import Words
 from semgest.errors import SemgestError
 from semgest.motion.bvh import save_bvh
 from semgest.motion.gltf import save_glb
 from semgest.motion.motion import Motion
-from semgest.pipeline import SynthOptions
+from semgest.synth.models import Models, load_models, warm_up
+from semgest.synth.options import SynthOptions
+from semgest.synth.outputs import write_outputs
+from semgest.synth.run import SynthResult, synthesize
 
 __all__ = ["Gesture", "Result", "SynthOptions", "Synthesizer"]
 
@@ -47,7 +49,7 @@ class Gesture:
 class Result:
     """One synthesis: the motion, the words with times, the placed gestures."""
 
-    def __init__(self, synth: pipeline.SynthResult):
+    def __init__(self, synth: SynthResult):
         self._synth = synth
 
     @property
@@ -79,8 +81,7 @@ class Result:
         """Write the result folder (``motion.bvh``, ``motion.glb``, ``timeline.json``, ...),
         replacing ``folder`` only once everything is written."""
         folder = Path(folder)
-        pipeline.write_outputs(self._synth, folder, video=video, viewer=viewer,
-                               progress=progress)
+        write_outputs(self._synth, folder, video=video, viewer=viewer, progress=progress)
         return folder
 
     def to_bvh(self, path: str | Path, units: str = "cm") -> Path:
@@ -96,7 +97,7 @@ class Result:
 class Synthesizer:
     """The models loaded once; :meth:`synthesize` for each speech."""
 
-    def __init__(self, models: pipeline.Models, options: SynthOptions):
+    def __init__(self, models: Models, options: SynthOptions):
         self.models = models
         self.options = options
 
@@ -112,9 +113,9 @@ class Synthesizer:
         options = options or SynthOptions()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FutureWarning)
-            models = pipeline.load_models(model, library=lib)
+            models = load_models(model, library=lib)
             if warm:
-                pipeline.warm_up(models, options, retrieval=options.semantic)
+                warm_up(models, options, retrieval=options.semantic)
         return cls(models, options)
 
     def synthesize(self, audio: str | Path, transcript: str | Path | None = None, *,
@@ -129,6 +130,6 @@ class Synthesizer:
             options = replace(options, **changes)
         except TypeError as exc:
             raise SemgestError(f"unknown synthesis option: {exc}") from None
-        result = pipeline.synthesize(audio, transcript=transcript, text=text, words=words,
-                                     models=self.models, options=options)
+        result = synthesize(audio, transcript=transcript, text=text, words=words,
+                            models=self.models, options=options)
         return Result(result)

@@ -132,7 +132,7 @@ def _library_similar(args: argparse.Namespace) -> None:
     import sys
 
     from semgest.edit.commands import similar_command
-    from semgest.pipeline import PACKAGE_MODELS
+    from semgest.synth.models import PACKAGE_MODELS
 
     tokenizer = (args.tokenizer or os.environ.get("SEMGEST_TOKENIZER")
                  or PACKAGE_MODELS / "tokenizer")
@@ -542,7 +542,7 @@ def _add_training_commands(sub) -> None:
 
 
 def _synth_options(args: argparse.Namespace):
-    from semgest.pipeline import SynthOptions
+    from semgest.synth.options import SynthOptions
 
     return SynthOptions(semantic=not args.no_semantic, beat_snap=not args.no_beat_snap,
                         blend=not args.hard_replace, seed=args.seed, retriever=args.backend,
@@ -553,7 +553,7 @@ def _synth_options(args: argparse.Namespace):
 
 
 def _synth(args: argparse.Namespace) -> int:
-    from semgest.pipeline import synth_command
+    from semgest.commands.synth import synth_command
 
     if args.transcript is not None and args.text is not None:
         raise SemgestError("give --transcript or --text, not both")
@@ -586,7 +586,7 @@ def _synth_many(args: argparse.Namespace) -> int:
 
 
 def _demo(args: argparse.Namespace) -> None:
-    from semgest.pipeline import demo_command
+    from semgest.commands.synth import demo_command
 
     print(demo_command(args.output, video=not args.no_video, viewer=not args.no_viewer,
                        seed=args.seed))

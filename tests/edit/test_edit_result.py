@@ -11,7 +11,8 @@ import pytest
 from semgest.edit.result import Edit, edit_command, load_result, parse_clip
 from semgest.errors import SemgestError
 from semgest.motion.bvh import load_bvh, save_bvh
-from semgest.pipeline import synthesize, write_outputs
+from semgest.synth.outputs import write_outputs
+from semgest.synth.run import synthesize
 
 
 @pytest.fixture()

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "pipeline"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "synth"))
 
 CONNECTIONS: list[tuple] = []
 _ARMED = [False]
@@ -25,11 +25,13 @@ sys.addaudithook(_audit)  # hooks cannot be removed: armed only inside the test
 
 
 def test_loading_and_a_tiny_synthesis_make_no_connection(tiny_models, tmp_path, monkeypatch):
-    from pipeline_fakes import WORDS, FakeRetriever
+    from synth_fakes import WORDS, FakeRetriever
 
-    from semgest.pipeline import load_models, synthesize, write_outputs
     from semgest.retrieval.local import check_adapter_folder
     from semgest.retrieval.retriever import default_adapter_dir
+    from semgest.synth.models import load_models
+    from semgest.synth.outputs import write_outputs
+    from semgest.synth.run import synthesize
 
     monkeypatch.setenv("SEMGEST_CACHE", str(tmp_path / "cache"))
     monkeypatch.setenv("HF_HUB_OFFLINE", "0")  # the guard must not rely on this

@@ -1,4 +1,4 @@
-"""Fixtures: tiny untrained models (as in tests/pipeline), a fake retriever, speech chunks."""
+"""Fixtures: tiny untrained models (as in tests/synth), a fake retriever, speech chunks."""
 
 from __future__ import annotations
 
@@ -9,12 +9,12 @@ import pytest
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tokenizer"))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "pipeline"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "synth"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from pipeline_fakes import FakeRetriever
+from synth_fakes import FakeRetriever
 
-from semgest.pipeline import load_models
+from semgest.synth.models import load_models
 from synthesis_fixtures import write_tiny_models
 
 torch.set_num_threads(1)

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "pipeline"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "synth"))
 
-from pipeline_fakes import WORDS
+from synth_fakes import WORDS
 
 from semgest.audio.transcript import Word
 

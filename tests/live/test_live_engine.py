@@ -15,7 +15,7 @@ from semgest.live import FramesEvent, LiveSession, SpeechChunk, SpeechEvent, sen
 from semgest.live.bench import boundary_jerk, lead_seconds, streamed_motion
 from semgest.live.output import bvh_header, bvh_lines, jsonl_lines, ws_messages
 from semgest.live.runner import speech_events
-from semgest.pipeline import SynthOptions
+from semgest.synth.options import SynthOptions
 
 
 @pytest.fixture(scope="module")

@@ -19,8 +19,8 @@ from live_fakes import speech_chunk
 from semgest.live import SpeechChunk
 from semgest.live.output import rest_glb, ws_messages
 from semgest.live.runner import speech_events
-from semgest.pipeline import SynthOptions
 from semgest.serve.app import create_app
+from semgest.synth.options import SynthOptions
 
 TESTS = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(TESTS / "serve"), str(TESTS / "render")]

@@ -10,7 +10,7 @@ from semgest.live import FramesEvent, LiveSession
 from semgest.live import engine as live_engine
 from semgest.live.bench import seam_excess, streamed_motion
 from semgest.live.runner import _retrieve
-from semgest.pipeline import SynthOptions
+from semgest.synth.options import SynthOptions
 
 SHIFT_STEPS = 4  # how far the re-planned strokes move
 

@@ -15,8 +15,8 @@ from serve_fakes import FakeSynthesizer, fake_speaker
 from semgest.live import SpeechChunk
 from semgest.live.output import ws_messages
 from semgest.live.runner import speech_events
-from semgest.pipeline import SynthOptions
 from semgest.serve.app import create_app
+from semgest.synth.options import SynthOptions
 
 
 def app_with_live(tmp_path, models, live=True):

@@ -26,6 +26,11 @@ import numpy as np
 from semgest.align import LEAD_FRACTION, Dropped, PlannedGesture, plan_merges
 from semgest.audio.transcript import Word, Words
 from semgest.errors import SemgestError
+from semgest.synth.decode import merge_and_decode
+from semgest.synth.models import load_models
+from semgest.synth.options import SynthOptions
+from semgest.synth.outputs import write_outputs
+from semgest.synth.run import SynthResult
 
 EDITS_KEY = "edits"
 
@@ -131,8 +136,6 @@ def _check_timeline(timeline: dict) -> None:
 
 
 def _check_options(options) -> None:
-    from semgest.pipeline import SynthOptions
-
     if not isinstance(options, dict):
         raise ValueError("'options': not an object")
     defaults = SynthOptions()
@@ -319,14 +322,7 @@ def _plan_one(placement, variant: int, result: ResultFolder, models, options: di
 def edit_command(folder: str | Path, edits: list[Edit], *, model_dir=None, library=None,
                  video: bool = True, viewer: bool = True, progress: bool = True) -> str:
     """``semgest edit``: apply ``edits`` to a result folder and rewrite its outputs."""
-    from semgest.pipeline import (
-        SynthOptions,
-        SynthResult,
-        load_models,
-        merge_and_decode,
-        summary,
-        write_outputs,
-    )
+    from semgest.commands.synth import summary
 
     if not edits:
         raise SemgestError("nothing to do: give --replace, --remove or --add")

@@ -1,7 +1,7 @@
 """Does a library gesture come out as authored once merged into rhythmic motion?
 
 For each gesture, the stroke is merged into rhythmic tokens at a merge time and decoded
-(:func:`semgest.pipeline.merge_and_decode`, the synthesis path); the decoded wrists at the
+(:func:`semgest.synth.decode.merge_and_decode`, the synthesis path); the decoded wrists at the
 merge time are compared with the library clip's at the same point of its stroke (3/4 of
 the way through), both relative to the hips. For a one-handed gesture the idle arm's
 wrist is compared with the rhythmic motion decoded alone, in the frame of the upper chest
@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from semgest.align.when import PlannedGesture
+from semgest.synth.decode import merge_and_decode
+from semgest.synth.options import SynthOptions
 
 SPACING_S = 2.5  # between two gestures merged into the same rhythmic motion
 FIRST_S = 1.5
@@ -44,7 +46,6 @@ def _wrists(motion) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
 
 def gesture_fidelity(models, tokens, gesture_ids: list[str], options=None) -> list[Fidelity]:
     """Merge ``gesture_ids`` (variant 0) into ``tokens`` a few at a time and measure each."""
-    from semgest.pipeline import SynthOptions, merge_and_decode
 
     options = options or SynthOptions()
     tok = models.tokenizer

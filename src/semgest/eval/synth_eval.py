@@ -29,7 +29,7 @@ data only: the default library, the synthetic corpus, the annotated sentences) u
 others are given; the results and the report name the encoders and their training data.
 
 The synthesis function is injectable (``synthesize=``), so that the evaluation runs with any
-callable of :func:`semgest.pipeline.synthesize`'s signature.
+callable of :func:`semgest.synth.run.synthesize`'s signature.
 """
 
 from __future__ import annotations
@@ -333,7 +333,7 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
     ``fgd_encoder`` / ``sc_encoder`` or else the packaged own-data encoders.
 
     ``synthesize(audio, *, words=..., models=..., library=..., options=...)`` defaults to
-    :func:`semgest.pipeline.synthesize`, ``options_factory(**kwargs)`` to its
+    :func:`semgest.synth.run.synthesize`, ``options_factory(**kwargs)`` to its
     ``SynthOptions``; ``models`` (or ``model_dir``) is loaded once and passed to each call.
     ``option_overrides`` (e.g. ``{"retriever": "embedding"}``) go to every system's options.
     """
@@ -349,12 +349,14 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
     if not items:
         raise SemgestError("no test items")
     if systems and (synthesize is None or options_factory is None):
-        from semgest import pipeline
+        from semgest.synth.models import load_models
+        from semgest.synth.options import SynthOptions
+        from semgest.synth.run import synthesize as synthesize_one
 
-        synthesize = synthesize or pipeline.synthesize
-        options_factory = options_factory or pipeline.SynthOptions
+        synthesize = synthesize or synthesize_one
+        options_factory = options_factory or SynthOptions
         if models is None:
-            models = pipeline.load_models(model_dir, library=library)
+            models = load_models(model_dir, library=library)
     if scorers is None:
         fgd_encoder = fgd_encoder or packaged_encoder("fgd")
         sc_encoder = sc_encoder or packaged_encoder("sc")

@@ -18,6 +18,9 @@ import numpy as np
 from semgest.live.engine import SEAM_FRAMES, FramesEvent, LiveSession, SpeechEvent
 from semgest.live.runner import live_events
 from semgest.motion.motion import Motion
+from semgest.synth.models import load_models, warm_up
+from semgest.synth.options import SynthOptions
+from semgest.synth.run import synthesize
 
 
 def collect(models, text, options, *, tts_engine: str = "auto") -> dict[str, Any]:
@@ -107,7 +110,6 @@ def bench(text: str, models=None, options=None, *, compare: bool = True,
     """``semgest live --bench``: first-frame latency, least lead over playback, real-time
     factor, peak memory, boundary jerk; with ``compare``, motion statistics of the stream
     against batch synthesis of the same speech."""
-    from semgest.pipeline import SynthOptions, load_models, warm_up
 
     loading = time.perf_counter()
     options = options or SynthOptions()
@@ -162,7 +164,6 @@ def compare_with_batch(models, speech: list[SpeechEvent], motion: Motion, option
 
     from semgest.audio.transcript import Words
     from semgest.eval.motion_stats import motion_statistics
-    from semgest.pipeline import synthesize
 
     with tempfile.TemporaryDirectory() as folder:
         wav = Path(folder) / "speech.wav"

@@ -12,6 +12,8 @@ from semgest.errors import SemgestError
 from semgest.live.engine import FramesEvent, LiveSession
 from semgest.live.output import bvh_header, bvh_lines, header, jsonl_lines
 from semgest.live.runner import live_events
+from semgest.synth.models import load_models, warm_up
+from semgest.synth.options import SynthOptions
 
 FORMATS = ("jsonl", "bvh")
 
@@ -22,7 +24,6 @@ def live_command(text: str | None = None, lines: Iterable[str] | None = None, *,
                  out: TextIO | None = None, progress: bool = True) -> str | None:
     """Stream motion for ``text`` (or ``lines``, e.g. ``sys.stdin``) to ``out``; with
     ``bench``, return the measurements (one JSON object with ``as_json``) instead."""
-    from semgest.pipeline import SynthOptions, load_models, warm_up
 
     if fmt not in FORMATS:
         raise SemgestError(f"unknown live format {fmt!r} ({', '.join(FORMATS)})")

@@ -28,6 +28,7 @@ import soundfile as sf
 from semgest.live.engine import FramesEvent, SpeechEvent
 from semgest.motion.bvh import format_bvh
 from semgest.motion.motion import Motion
+from semgest.synth.options import SynthOptions
 
 FORMAT = "semgest.live.v1"
 DIGITS = 5
@@ -134,7 +135,6 @@ def ws_messages(events, skeleton, fps: float):
 def live_messages(models, text: str, options=None):
     """WebSocket messages for ``text`` spoken live (what ``/api/live`` sends)."""
     from semgest.live.runner import live_events
-    from semgest.pipeline import SynthOptions
 
     events = live_events(models, text, options or SynthOptions())
     return ws_messages(events, models.tokenizer.skeleton, models.tokenizer.config.fps)

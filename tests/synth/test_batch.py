@@ -86,6 +86,6 @@ def test_worker_processes_give_the_same_results(talks, tmp_path, model_dir, monk
 
 
 def batch_options():
-    from semgest.pipeline import SynthOptions
+    from semgest.synth.options import SynthOptions
 
     return SynthOptions(semantic=False)

@@ -10,7 +10,7 @@ from semgest.motion.bvh import bvh_pieces, format_bvh, load_bvh, save_bvh
 from semgest.motion.limits import spread_forearm_twist
 from semgest.motion.motion import Motion, smooth_motion
 from semgest.motion.skeletons import default_skeleton
-from semgest.pipeline import smooth_and_untwist
+from semgest.synth.decode import smooth_and_untwist
 
 
 def _random_motion(frames: int, seed: int = 0) -> Motion:

@@ -7,7 +7,8 @@ import json
 
 import pytest
 
-from semgest.pipeline import PACKAGE_MODELS, SAMPLE_SPEECH, demo_command, load_models
+from semgest.commands.synth import demo_command
+from semgest.synth.models import PACKAGE_MODELS, SAMPLE_SPEECH, load_models
 
 pytestmark = pytest.mark.skipif(not (PACKAGE_MODELS / "generator").is_dir(),
                                 reason="the demo models are not packaged in this checkout")

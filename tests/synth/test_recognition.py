@@ -3,11 +3,12 @@ clear warning when the recogniser is not installed or switched off."""
 
 from __future__ import annotations
 
-from pipeline_fakes import WORDS
+from synth_fakes import WORDS
 
 from semgest.audio import asr
 from semgest.audio.transcript import Words, read_transcript
-from semgest.pipeline import SynthOptions, synthesize
+from semgest.synth.options import SynthOptions
+from semgest.synth.run import synthesize
 
 
 def recognised(speech) -> Words:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from semgest.pipeline import PACKAGE_MODELS, SAMPLE_SPEECH, load_models
+from semgest.synth.models import PACKAGE_MODELS, SAMPLE_SPEECH, load_models
 
 pytestmark = pytest.mark.skipif(not (PACKAGE_MODELS / "generator").is_dir(),
                                 reason="the demo models are not packaged in this checkout")
@@ -53,7 +53,8 @@ def test_synthesised_motion_keeps_joint_limits(speech, models, request):
     """Wrist twist <= 70 deg, no elbow bent backwards, no wrist inside the torso: on the
     demo's speech and on real speech (BEAT2, when ../shared/data is there)."""
     from semgest.motion.limits import MAX_WRIST_TWIST_DEG, TORSO_CLEARANCE_CM, limit_report
-    from semgest.pipeline import SynthOptions, synthesize
+    from semgest.synth.options import SynthOptions
+    from semgest.synth.run import synthesize
 
     if speech == "sample":
         audio, transcript = SAMPLE_SPEECH, SAMPLE_SPEECH.with_suffix(".words.json")

@@ -7,14 +7,17 @@ import json
 import numpy as np
 import pytest
 import soundfile as sf
-from pipeline_fakes import WORDS
+from synth_fakes import WORDS
 
 from semgest.errors import SemgestError
 from semgest.generator import GestureGenerator
 from semgest.generator.config import GeneratorConfig
 from semgest.motion.bvh import load_bvh
 from semgest.motion.gltf import load_glb
-from semgest.pipeline import SynthOptions, load_models, synthesize, write_outputs
+from semgest.synth.models import load_models
+from semgest.synth.options import SynthOptions
+from semgest.synth.outputs import write_outputs
+from semgest.synth.run import synthesize
 
 
 def test_synthesis_places_the_gesture_on_a_beat_and_writes_every_output(models, speech,
@@ -95,7 +98,7 @@ def test_a_failed_write_leaves_the_previous_result_untouched(models, speech, tmp
     def broken(*args, **kwargs):
         raise OSError("disk full")
 
-    monkeypatch.setattr("semgest.motion.bvh.save_bvh", broken)
+    monkeypatch.setattr("semgest.synth.outputs.save_bvh", broken)
     with pytest.raises(OSError):
         write_outputs(result, out, video=False, viewer=False, progress=False)
     assert (out / "timeline.json").read_text() == before

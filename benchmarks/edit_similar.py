@@ -20,9 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
+from semgest.commands.library import matches_table
 from semgest.data.readers import seg_label_key
-from semgest.edit.preview import match_rows, render_rows
-from semgest.edit.similar import (
+from semgest.library import load_library
+from semgest.similar.match import (
     EncodedMotion,
     MotionBase,
     centred_query,
@@ -30,10 +31,9 @@ from semgest.edit.similar import (
     encode_long,
     gesture_query,
     library_mean,
-    matches_table,
     search,
 )
-from semgest.library import load_library
+from semgest.similar.sheet import match_rows, render_rows
 from semgest.tokenizer import GestureTokenizer
 
 # Our gestures and the SeG labels that mean the same (from SeG_list.xlsx descriptions).

@@ -40,7 +40,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     warnings.simplefilter("ignore")
-    from semgest.live.bench import _warm_tts, bench
+    from semgest.live.bench import bench, warm_tts
     from semgest.synth.models import load_models, warm_up
     from semgest.synth.options import SynthOptions
 
@@ -48,7 +48,7 @@ def main() -> None:
     options = SynthOptions(seed=args.seed)
     models = load_models()
     warm_up(models, options)
-    _warm_tts("auto")
+    warm_tts("auto")
     loading = time.perf_counter() - began
     result = {"loading_s": round(loading, 3),
               **bench(long_text(args.seconds), models, options, compare=not args.no_compare)}

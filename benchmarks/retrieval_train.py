@@ -11,7 +11,7 @@ from dataclasses import fields
 
 import torch
 
-from semgest.retrieval.retriever import train_command
+from semgest.retrieval.retriever import train_retriever
 
 
 def main():
@@ -32,7 +32,7 @@ def main():
     corpus = pairs.pop("corpus", None)
     overrides = {k: types[k](v) for k, v in pairs.items()}
     began = time.time()
-    state = train_command(library, out, max_minutes=minutes, epochs=epochs,
+    state = train_retriever(library, out, max_minutes=minutes, epochs=epochs,
                           calibrate=calibrate, corpus_path=corpus, **overrides)
     print("step", state["step"], "finished", state["finished"], "last loss", state["losses"][-1],
           "bias", state.get("bias"), "dev_f1", state.get("dev_f1"),

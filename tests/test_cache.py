@@ -1,10 +1,10 @@
 from pathlib import Path
 
 from semgest.cache import cache_root
-from semgest.edit.similar import default_cache_dir as motion_base_dir
 from semgest.library.embedding import default_cache_dir as embeddings_dir
 from semgest.library.tokens import default_cache_dir as tokens_dir
 from semgest.retrieval.local import derived_root
+from semgest.similar.match import default_cache_dir as motion_base_dir
 
 
 def test_semgest_cache_wins(monkeypatch, tmp_path):

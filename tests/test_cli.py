@@ -139,6 +139,8 @@ def test_synth_checks_its_inputs_before_loading_models(tmp_path, capsys, monkeyp
     sf.write(audio, np.zeros(1600, dtype=np.float32), 16000)
     assert main(["synth", str(audio), "--transcript", str(tmp_path / "none.TextGrid")]) == 2
     assert "none.TextGrid" in capsys.readouterr().err
+    assert main(["synth", str(audio), "--transcript", str(audio), "--text", "hi"]) == 2
+    assert "not several" in capsys.readouterr().err
 
 
 def test_align_names_a_missing_transcript(tmp_path, capsys):

@@ -128,19 +128,12 @@ def _library_assign_ids(args: argparse.Namespace) -> None:
 
 
 def _library_similar(args: argparse.Namespace) -> None:
-    import os
-    import sys
+    from semgest.commands.library import similar_command
 
-    from semgest.edit.commands import similar_command
-    from semgest.synth.models import PACKAGE_MODELS
-
-    tokenizer = (args.tokenizer or os.environ.get("SEMGEST_TOKENIZER")
-                 or PACKAGE_MODELS / "tokenizer")
-    variant = int(args.variant) if args.variant.isdigit() else args.variant
-    print(similar_command(args.gesture, args.base, library=args.library, tokenizer_dir=tokenizer,
-                          threshold=args.threshold, top=args.top, json_out=args.json,
-                          add_to=args.add_to, vision_url=args.vision_url,
-                          vision_model=args.vision_model, variant=variant,
+    print(similar_command(args.gesture, args.base, library=args.library,
+                          tokenizer_dir=args.tokenizer, threshold=args.threshold, top=args.top,
+                          json_out=args.json, add_to=args.add_to, vision_url=args.vision_url,
+                          vision_model=args.vision_model, variant=args.variant,
                           parts=tuple(args.parts.split(",")), max_per_file=args.per_clip,
                           centre=args.centre, cache=not args.no_cache,
                           progress=sys.stderr.isatty() and not args.json))
@@ -274,9 +267,9 @@ def _train_tokenizer(args: argparse.Namespace) -> None:
 
 
 def _train_retriever(args: argparse.Namespace) -> None:
-    from semgest.retrieval.retriever import train_command
+    from semgest.retrieval.retriever import train_retriever
 
-    state = train_command(args.library, args.output, max_minutes=args.max_minutes,
+    state = train_retriever(args.library, args.output, max_minutes=args.max_minutes,
                           scheme=args.scheme)
     print(json.dumps(state, default=str) if args.json else f"wrote {args.output}")
 
@@ -360,15 +353,16 @@ def _eval_motion(args: argparse.Namespace) -> None:
 
 
 def _eval_retriever(args: argparse.Namespace) -> None:
-    from semgest.retrieval.evaluate import eval_command
+    from semgest.commands.retrieval import eval_retriever_command
 
-    print(eval_command(args.library, args.split, backend=args.backend, mode=args.mode,
-                       model_dir=args.model, bias=args.density, base_url=args.base_url,
-                       model_name=args.model_name, as_json=args.json, progress=not args.json))
+    print(eval_retriever_command(args.library, args.split, backend=args.backend,
+                                 mode=args.mode, model_dir=args.model, bias=args.density,
+                                 base_url=args.base_url, model_name=args.model_name,
+                                 as_json=args.json, progress=not args.json))
 
 
 def _retrieve(args: argparse.Namespace) -> None:
-    from semgest.retrieval.retriever import retrieve_command
+    from semgest.commands.retrieval import retrieve_command
 
     print(retrieve_command(args.text, library=args.library, backend=args.backend,
                            mode=args.mode, model_dir=args.model, as_json=args.json,
@@ -555,8 +549,6 @@ def _synth_options(args: argparse.Namespace):
 def _synth(args: argparse.Namespace) -> int:
     from semgest.commands.synth import synth_command
 
-    if args.transcript is not None and args.text is not None:
-        raise SemgestError("give --transcript or --text, not both")
     if len(args.audio) > 1 or args.audio[0].is_dir():
         return _synth_many(args)
     print(synth_command(args.audio[0], args.output, transcript=args.transcript, text=args.text,
@@ -644,7 +636,8 @@ def _add_synthesis_commands(sub) -> None:
 
 
 def _edit(args: argparse.Namespace) -> None:
-    from semgest.edit.result import Edit, edit_command
+    from semgest.commands.edit import edit_command
+    from semgest.edit.result import Edit
 
     edits = [Edit("remove", index=k) for k in args.remove or []]
     if args.replace is not None:
@@ -799,7 +792,7 @@ def _add_serve_command(sub) -> None:
 
 
 def _live(args: argparse.Namespace) -> None:
-    from semgest.live import live_command
+    from semgest.commands.live import live_command
 
     text = live_command(text=args.text, lines=None if args.text is not None else sys.stdin,
                         fmt=args.format, bench=args.bench, as_json=args.json,

@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from semgest.edit.result import Edit, edit_command, load_result, parse_clip
+from semgest.commands.edit import edit_command
+from semgest.edit.result import Edit, load_result, parse_clip
 from semgest.errors import SemgestError
 from semgest.motion.bvh import load_bvh, save_bvh
 from semgest.synth.outputs import write_outputs

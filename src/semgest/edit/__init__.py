@@ -1,25 +1,6 @@
-"""Gesture editing (paper Sec. 7.4): find motion like a library gesture in other motion.
+"""Editing a synthesis result folder: replace, remove or add semantic gestures; only merge
+and decode rerun (:mod:`semgest.edit.result`)."""
 
-``similar`` is the low-level matching by averaged tokenizer latents; ``vision`` the
-optional high-level filtering by a vision chat model; ``commands`` what the CLI calls.
-"""
+from semgest.edit.result import Edit, apply_edits, edit_result, load_result
 
-from semgest.edit.similar import (
-    Match,
-    MotionBase,
-    add_matches_as_variants,
-    encode_base,
-    find_similar,
-    gesture_query,
-    search,
-)
-
-__all__ = [
-    "Match",
-    "MotionBase",
-    "add_matches_as_variants",
-    "encode_base",
-    "find_similar",
-    "gesture_query",
-    "search",
-]
+__all__ = ["Edit", "apply_edits", "edit_result", "load_result"]

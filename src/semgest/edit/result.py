@@ -319,11 +319,11 @@ def _plan_one(placement, variant: int, result: ResultFolder, models, options: di
     return [None], dropped
 
 
-def edit_command(folder: str | Path, edits: list[Edit], *, model_dir=None, library=None,
-                 video: bool = True, viewer: bool = True, progress: bool = True) -> str:
-    """``semgest edit``: apply ``edits`` to a result folder and rewrite its outputs."""
-    from semgest.commands.synth import summary
-
+def edit_result(folder: str | Path, edits: list[Edit], *, model_dir=None, library=None,
+                video: bool = True, viewer: bool = True,
+                progress: bool = True) -> tuple[SynthResult, Path, dict[str, float]]:
+    """Apply ``edits`` to a result folder and rewrite its outputs: ``(the edited result, the
+    folder, seconds per step)``."""
     if not edits:
         raise SemgestError("nothing to do: give --replace, --remove or --add")
     t0 = time.perf_counter()
@@ -332,8 +332,7 @@ def edit_command(folder: str | Path, edits: list[Edit], *, model_dir=None, libra
     models = load_models(model_dir or (saved_models or None), library)
     loading = time.perf_counter() - t0
     t1 = time.perf_counter()
-    options = SynthOptions(**{k: v for k, v in result.timeline.get("options", {}).items()
-                              if k in SynthOptions.__dataclass_fields__})
+    options = SynthOptions.from_json(result.timeline.get("options", {}))
     gestures, custom, dropped = apply_edits(result, edits, models)
     motion, raw_motion, kept = merge_and_decode(models, result.tokens, gestures, dropped,
                                                 result.duration_s, options, custom=custom)
@@ -345,5 +344,4 @@ def edit_command(folder: str | Path, edits: list[Edit], *, model_dir=None, libra
     outputs = write_outputs(edited, result.folder, video=video, viewer=viewer,
                             progress=progress, extra={EDITS_KEY: history})
     timings = {"model_loading": loading, "merge_and_decode": edit_s, **outputs}
-    return "\n".join([f"edited: {'; '.join(e.describe() for e in edits)}",
-                      summary(edited, result.folder, timings)])
+    return edited, result.folder, timings

@@ -116,7 +116,7 @@ def bench(text: str, models=None, options=None, *, compare: bool = True,
     if models is None:
         models = load_models()
         warm_up(models, options, retrieval=options.semantic)
-        _warm_tts(tts_engine)
+        warm_tts(tts_engine)
     loading = time.perf_counter() - loading
     run = collect(models, text, options, tts_engine=tts_engine)
     frames = run["frames"]
@@ -145,7 +145,7 @@ def bench(text: str, models=None, options=None, *, compare: bool = True,
     return out
 
 
-def _warm_tts(engine: str) -> None:
+def warm_tts(engine: str) -> None:
     """Load the voice and run the first analysis now: they count as loading."""
     from semgest.audio.tts import iter_speech
     from semgest.live.engine import warm_up_live

@@ -21,11 +21,13 @@ from __future__ import annotations
 import base64
 import io
 import json
+from typing import TextIO
 
 import numpy as np
 import soundfile as sf
 
-from semgest.live.engine import FramesEvent, SpeechEvent
+from semgest.live.engine import FramesEvent, LiveSession, SpeechEvent
+from semgest.live.runner import live_events
 from semgest.motion.bvh import format_bvh
 from semgest.motion.motion import Motion
 from semgest.synth.options import SynthOptions
@@ -121,8 +123,6 @@ def ws_message(event) -> dict | None:
 def ws_messages(events, skeleton, fps: float):
     """The WebSocket stream: the header, each event, and an ``end`` message with the
     gestures placed and dropped."""
-    from semgest.live.engine import LiveSession
-
     yield header(skeleton, fps)
     for event in events:
         if isinstance(event, LiveSession):
@@ -134,7 +134,26 @@ def ws_messages(events, skeleton, fps: float):
 
 def live_messages(models, text: str, options=None):
     """WebSocket messages for ``text`` spoken live (what ``/api/live`` sends)."""
-    from semgest.live.runner import live_events
-
     events = live_events(models, text, options or SynthOptions())
     return ws_messages(events, models.tokenizer.skeleton, models.tokenizer.config.fps)
+
+
+def stream(models, source, options, *, fmt: str = "jsonl", audio: bool = False,
+           out: TextIO) -> LiveSession | None:
+    """Write the events of ``source`` to ``out`` as they come, flushed per chunk."""
+    skeleton, fps = models.tokenizer.skeleton, models.tokenizer.config.fps
+    print(json.dumps(header(skeleton, fps)) if fmt == "jsonl" else bvh_header(skeleton, fps),
+          file=out, flush=True)
+    session = None
+    for event in live_events(models, source, options):
+        if isinstance(event, LiveSession):
+            session = event
+            continue
+        if fmt == "jsonl":
+            rows = jsonl_lines(event, audio)
+        else:
+            rows = bvh_lines(event, skeleton) if isinstance(event, FramesEvent) else []
+        if rows:
+            out.write("\n".join(rows) + "\n")
+            out.flush()
+    return session

@@ -14,7 +14,6 @@
 
 from __future__ import annotations
 
-import json
 import time
 
 from tqdm import tqdm
@@ -34,7 +33,8 @@ from semgest.retrieval.scoring import (
 )
 
 # The scoring functions stay importable from here.
-__all__ = ["ERROR_KINDS", "TOLERANCE", "add_counts", "error_kinds", "eval_command", "evaluate",
+__all__ = ["ERROR_KINDS", "TOLERANCE", "add_counts", "error_kinds", "evaluate",
+           "evaluate_backend",
            "placement_counts", "placement_metrics", "set_f1", "wrong_count"]
 
 
@@ -74,13 +74,12 @@ def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = T
     }
 
 
-def eval_command(library=None, split: str = "test", *, backend: str = "local",
-                 mode: str | None = None, model_dir=None, bias: float = 0.0,
-                 base_url: str | None = None, model_name: str | None = None,
-                 limit: int | None = None, as_json: bool = True, progress: bool = False,
-                 calibrate: bool = True) -> str:
-    """``semgest eval retriever --library L --split test [--backend B] [--mode M]
-    [--model DIR] --json``: one JSON object of the metrics (outputs left out), or a table.
+def evaluate_backend(library=None, split: str = "test", *, backend: str = "local",
+                     mode: str | None = None, model_dir=None, bias: float = 0.0,
+                     base_url: str | None = None, model_name: str | None = None,
+                     limit: int | None = None, progress: bool = False,
+                     calibrate: bool = True) -> dict:
+    """``semgest eval retriever``: the metrics of a backend on a split (outputs left out).
 
     Thresholds come from dev, never from the split evaluated: the embedding baseline's and
     the zero-/few-shot local models' are fitted here (``calibrate``), a fine-tuned adapter
@@ -99,9 +98,4 @@ def eval_command(library=None, split: str = "test", *, backend: str = "local",
     metrics.update(backend=backend, mode=mode, split=split)
     if backend == "local":
         metrics["bias"] = retriever.decoder.bias
-    if as_json:
-        return json.dumps(metrics)
-    flat = {**{k: v for k, v in metrics.items() if k != "errors"},
-            **{f"errors.{k}": v for k, v in metrics["errors"].items()}}
-    return "\n".join(f"{k:34s} {v:.3f}" if isinstance(v, float) else f"{k:34s} {v}"
-                     for k, v in flat.items())
+    return metrics

@@ -38,8 +38,7 @@ from semgest.retrieval.types import DEFAULT_SHOTS, Retrieved, Retriever, few_sho
 
 # Retrieved, Retriever and few_shot_examples stay importable from here.
 __all__ = ["BACKENDS", "DEFAULT_SHOTS", "MODES", "LocalRetriever", "Retrieved", "Retriever",
-           "few_shot_examples", "make_retriever", "resolve_library", "retrieve_command",
-           "train_command"]
+           "few_shot_examples", "make_retriever", "resolve_library", "train_retriever"]
 
 MODES = ("zero", "few", "finetuned")
 PACKAGED_ADAPTER = Path(__file__).parent / "data" / "retriever"  # for the default library
@@ -295,26 +294,13 @@ def make_retriever(library=None, backend: str = "local", mode: str | None = None
     raise SemgestError(f"unknown backend {backend!r} (choose from {', '.join(BACKENDS)})")
 
 
-# -- entry functions for the CLI ---------------------------------------------------------
-def retrieve_command(text: str, *, library=None, backend: str = "local", mode: str | None = None,
-                     model_dir=None, as_json: bool = False, bias: float = 0.0,
-                     base_url: str | None = None, model_name: str | None = None) -> str:
-    """``semgest retrieve "text"``: the annotated transcript, or with ``as_json`` a JSON
-    list of ``{word_index, word, gesture_id, label}``."""
-    retriever = make_retriever(library, backend, mode, model_dir, bias=bias,
-                               base_url=base_url, model_name=model_name)
-    out = retriever.retrieve(text)
-    if as_json:
-        return json.dumps([p.as_json() for p in out.placements])
-    return out.answer
-
-
-def train_command(library=None, out_dir="runs/retriever", *, max_minutes: float | None = None,
+# -- training ------------------------------------------------------------------------------
+def train_retriever(library=None, out_dir="runs/retriever", *, max_minutes: float | None = None,
                   epochs: float | None = None, scheme: str = "semantic", progress: bool = True,
                   corpus_path=None, calibrate: bool = True, **config) -> dict:
-    """``semgest train retriever --library L -o DIR [--max-minutes M]``: LoRA-fine-tune
-    SmolLM2 on the library's training split (its corpus + example sentences); resumes
-    from ``DIR`` if a run is there. Returns the final state (step, losses, finished)."""
+    """``semgest train retriever``: LoRA-fine-tune SmolLM2 on the library's training split
+    (its corpus + example sentences); resumes from ``out_dir`` if a run is there.
+    Returns the final state (step, losses, finished)."""
     from semgest.retrieval.finetune import TrainConfig, train_lora
 
     given = {"epochs": epochs, "max_minutes": max_minutes}  # None: TrainConfig's default

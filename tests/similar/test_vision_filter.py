@@ -10,13 +10,13 @@ import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 import pytest
-from edit_fakes import GESTURE, wobble
 from PIL import Image
+from similar_fakes import GESTURE, wobble
 
-from semgest.edit import Match
-from semgest.edit.commands import similar_command
-from semgest.edit.vision import VisionFilter, chat_url, parse_yes, window_frames
+from semgest.commands.library import similar_command
 from semgest.errors import SemgestError
+from semgest.similar import Match
+from semgest.similar.vision import VisionFilter, chat_url, parse_yes, window_frames
 
 
 class FakeVision:

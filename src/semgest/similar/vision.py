@@ -27,10 +27,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from semgest.edit.similar import Match
 from semgest.errors import SemgestError
 from semgest.library.inventory import Gesture
 from semgest.motion.motion import Motion
+from semgest.similar.match import Match
 
 URL_VARIABLE = "SEMGEST_VISION_URL"
 MODEL_VARIABLE = "SEMGEST_VISION_MODEL"

@@ -1,4 +1,4 @@
-"""Helpers for the editing tests: a tiny real tokenizer, synthetic motion, pasting clips."""
+"""Helpers for the similar-gesture tests: a tiny real tokenizer, synthetic motion, pasting clips."""
 
 from __future__ import annotations
 

@@ -15,7 +15,6 @@ tokenizer's fingerprint and each file's size and modification time.
 from __future__ import annotations
 
 import hashlib
-import json
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -521,21 +520,3 @@ def copy_library(source: str | Path | Library | None, folder: Path) -> Path:
     out = folder / library.path.name
     out.write_bytes(library.path.read_bytes())
     return out
-
-
-# -- text ---------------------------------------------------------------------------------------
-def matches_table(matches: Sequence[Match]) -> str:
-    """One line per match: rank, distance, file, window, label."""
-    if not matches:
-        return "no matches"
-    lines = []
-    for k, m in enumerate(matches, 1):
-        label = f"  [{m.label}]" if m.label else ""
-        lines.append(f"{k:>3}  {m.distance:8.4f}  {m.name or Path(m.file).name}  "
-                     f"{m.start_s:7.2f}-{m.end_s:.2f} s{label}")
-    return "\n".join(lines)
-
-
-def matches_json(gesture_id: str, spec: str, matches: Sequence[Match], **extra) -> str:
-    return json.dumps({"gesture": gesture_id, "base": spec,
-                       "matches": [m.to_dict() for m in matches], **extra})

@@ -7,10 +7,10 @@ from pathlib import Path
 
 from PIL import Image
 
-from semgest.edit.similar import Match
-from semgest.edit.vision import load_window_motion, window_frames
 from semgest.errors import SemgestError
 from semgest.motion.motion import Motion
+from semgest.similar.match import Match
+from semgest.similar.vision import load_window_motion, window_frames
 
 GAP = 4
 Row = tuple[Motion, float, float, str]  # motion, window start and end (s), label

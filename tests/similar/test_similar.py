@@ -6,9 +6,13 @@ import json
 
 import numpy as np
 import pytest
-from edit_fakes import GESTURE, PASTE_AT, tiny_tokenizer, wobble
+from similar_fakes import GESTURE, PASTE_AT, tiny_tokenizer, wobble
 
-from semgest.edit import (
+from semgest.commands.library import similar_command
+from semgest.errors import SemgestError
+from semgest.library import load_library
+from semgest.library.library import default_library_path
+from semgest.similar import (
     Match,
     MotionBase,
     add_matches_as_variants,
@@ -17,11 +21,7 @@ from semgest.edit import (
     gesture_query,
     search,
 )
-from semgest.edit.commands import similar_command
-from semgest.edit.similar import encode_long, suppress, window_distances
-from semgest.errors import SemgestError
-from semgest.library import load_library
-from semgest.library.library import default_library_path
+from semgest.similar.match import encode_long, suppress, window_distances
 
 
 def _overlap(a: Match, b: Match) -> bool:
@@ -119,8 +119,8 @@ def test_parts_choose_what_is_compared(tokenizer, library, base_folder):
 
 
 def test_centring_moves_the_query_into_the_base_domain(tokenizer, library, base_folder):
-    from semgest.edit.similar import base_mean, centred_query, library_mean
     from semgest.library.library import Library
+    from semgest.similar.match import base_mean, centred_query, library_mean
 
     keep = [g for g in library.gestures if g.id in (GESTURE, "count_three", "shrug")]
     library = Library(library.inventory.model_copy(update={"gestures": keep}), library.folder,
@@ -262,8 +262,8 @@ def test_command_errors_name_the_problem(tokenizer_dir, base_folder, monkeypatch
     spec = f"folder:{base_folder}"
     with pytest.raises(SemgestError, match="wave_hullo"):
         similar_command("wave_hullo", spec, tokenizer_dir=tokenizer_dir)
-    monkeypatch.delenv("SEMGEST_TOKENIZER", raising=False)
-    with pytest.raises(SemgestError, match="SEMGEST_TOKENIZER"):
+    monkeypatch.setenv("SEMGEST_TOKENIZER", str(tokenizer_dir.parent / "no_tokenizer"))
+    with pytest.raises(SemgestError, match="no_tokenizer"):
         similar_command(GESTURE, spec)
     with pytest.raises(SemgestError, match="top must be at least 1"):
         similar_command(GESTURE, spec, tokenizer_dir=tokenizer_dir, top=0)

@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 import soundfile as sf
 
-from semgest.align import place, plan_merges
 from semgest.audio.transcript import Word, Words
 from semgest.errors import SemgestError
 from semgest.generator import GestureGenerator
@@ -30,6 +29,7 @@ from semgest.generator.finetune import (
 from semgest.generator.train import CACHE_DIR, is_target, pair_rows, train_generator
 from semgest.library import load_library
 from semgest.library.tokens import TokenLibrary
+from semgest.merge import place, plan_merges
 from semgest.tokenizer import GestureTokenizer
 
 WORD_S, SR = 0.3, 8000

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 from live_fakes import speech_chunk
 
-from semgest.align.merge import Segment
 from semgest.live import FramesEvent, LiveSession
 from semgest.live import engine as live_engine
 from semgest.live.bench import seam_excess, streamed_motion
 from semgest.live.runner import _retrieve
+from semgest.merge.how import Segment
 from semgest.synth.options import SynthOptions
 
 SHIFT_STEPS = 4  # how far the re-planned strokes move

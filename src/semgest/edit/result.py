@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from semgest.align import LEAD_FRACTION, Dropped, PlannedGesture, plan_merges
 from semgest.audio.transcript import Word, Words
 from semgest.errors import SemgestError
+from semgest.merge import LEAD_FRACTION, Dropped, PlannedGesture, plan_merges
 from semgest.synth.decode import merge_and_decode
 from semgest.synth.models import load_models
 from semgest.synth.options import SynthOptions

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semgest.align.when import PlannedGesture
+from semgest.merge.when import PlannedGesture
 from semgest.synth.decode import merge_and_decode
 from semgest.synth.options import SynthOptions
 

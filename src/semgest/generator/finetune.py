@@ -11,8 +11,8 @@ corpus's *train* split, optionally with the library's example sentences):
 3. the BASE generator samples rhythmic tokens for the audio (seeded per sentence; cached
    per base weights under ``cache/rhythm-*``): the context the strokes are merged into;
 4. the annotated gestures are planned exactly as synthesis plans them,
-   :func:`semgest.align.plan_merges` (merge time = the beat nearest the trigger word) and
-   :func:`semgest.align.place` (the merge time 3/4 through the stroke), and the codes of
+   :func:`semgest.merge.plan_merges` (merge time = the beat nearest the trigger word) and
+   :func:`semgest.merge.place` (the merge time 3/4 through the stroke), and the codes of
    each stroke interval are overwritten by the gesture's stroke codes from the token
    library (one of the gesture's clips, seeded);
 5. only the steps of the stroke intervals count in the loss: :class:`TokenPair`'s
@@ -283,7 +283,7 @@ def place_strokes(sentence: Sentence, speech: Speech, token_library, library,
                   ) -> tuple[list[PlacedStroke], list[dict[str, Any]]]:
     """Where synthesis would merge each annotated gesture of the sentence (one clip variant
     each, seeded): :func:`plan_merges` then :func:`place`; and what was dropped."""
-    from semgest.align import place, plan_merges
+    from semgest.merge import place, plan_merges
 
     steps = len(speech.features)
     rng = np.random.default_rng([variant_seed, int(hashlib.sha256(sentence.id.encode())

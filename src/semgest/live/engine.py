@@ -10,7 +10,7 @@ from an outside one. For each chunk, in order:
 * the placements of the chunk's sentence (retrieval started as soon as its text was known)
   are planned with the words and beats so far, as in batch synthesis;
 * motion is final up to the bounded lookahead before the end of the known speech
-  (:func:`semgest.align.merge.lookahead_seconds`: a gesture on the next, unheard word can
+  (:func:`semgest.merge.how.lookahead_seconds`: a gesture on the next, unheard word can
   reach back that far) and ``CONTEXT_STEPS`` before the last generated token; that span is
   merged and decoded in a window with ``CONTEXT_STEPS`` of context each side (and whole
   strokes), post-processed like batch output, anchored to the last frame sent (root place
@@ -32,7 +32,10 @@ from typing import Any
 import numpy as np
 import soundfile as sf
 
-from semgest.align.merge import (
+from semgest.audio.io import ANALYSIS_SR
+from semgest.audio.transcript import Word, Words
+from semgest.errors import SemgestError
+from semgest.merge.how import (
     keep_idle_arms,
     lookahead_seconds,
     merge_latents,
@@ -41,10 +44,7 @@ from semgest.align.merge import (
     restore_hand_shapes,
     shifted,
 )
-from semgest.align.when import Dropped, PlannedGesture, plan_merges
-from semgest.audio.io import ANALYSIS_SR
-from semgest.audio.transcript import Word, Words
-from semgest.errors import SemgestError
+from semgest.merge.when import Dropped, PlannedGesture, plan_merges
 from semgest.motion.limits import spread_forearm_twist
 from semgest.motion.motion import Motion, smooth_motion
 from semgest.motion.rotations import quat_mul, quat_to_matrix, yaw_quat

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from semgest.align import (
+from semgest.merge import (
     Dropped,
     PlannedGesture,
     keep_idle_arms,

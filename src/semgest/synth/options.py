@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from semgest.align import BEAT_SEARCH_S, RAMP_SECONDS
+from semgest.merge import BEAT_SEARCH_S, RAMP_SECONDS
 
 
 @dataclass

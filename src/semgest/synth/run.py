@@ -22,11 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from semgest.align import Dropped, PlannedGesture, plan_merges
 from semgest.audio.beats import audio_beats
 from semgest.audio.features import audio_features
 from semgest.audio.io import audio_info
 from semgest.audio.transcript import Words, split_sentences
+from semgest.merge import Dropped, PlannedGesture, plan_merges
 from semgest.motion.motion import Motion
 from semgest.retrieval.task import Placement
 from semgest.synth.clock import Clock, in_background

@@ -1,7 +1,8 @@
-"""Semantics-aware alignment (paper Sec. 6): when and how semantic gestures are merged
-into the rhythmic motion."""
+"""Semantics-aware merging (paper Sec. 6, "alignment" there): when
+(:mod:`~semgest.merge.when`) and how (:mod:`~semgest.merge.how`) semantic gestures are
+merged into the rhythmic motion. Forced alignment of words is :mod:`semgest.audio.align`."""
 
-from semgest.align.merge import (
+from semgest.merge.how import (
     RAMP_SECONDS,
     Segment,
     keep_idle_arms,
@@ -12,7 +13,7 @@ from semgest.align.merge import (
     ramp_weights,
     restore_hand_shapes,
 )
-from semgest.align.when import (
+from semgest.merge.when import (
     BEAT_SEARCH_S,
     LEAD_FRACTION,
     Dropped,

@@ -7,7 +7,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from semgest.align import (
+from semgest.audio.transcript import Word, Words
+from semgest.merge import (
     keep_idle_arms,
     merge_latents,
     merge_time,
@@ -17,7 +18,6 @@ from semgest.align import (
     ramp_weights,
     restore_hand_shapes,
 )
-from semgest.audio.transcript import Word, Words
 from semgest.motion import Motion
 from semgest.motion.skeletons import default_skeleton
 
@@ -141,7 +141,7 @@ def test_hand_shapes_come_from_the_library_clip_on_the_gesturing_hand_only():
 
 
 def test_library_arms_over_the_stroke_eased_in_and_out():
-    from semgest.align.merge import ARM_EASE_S
+    from semgest.merge.how import ARM_EASE_S
 
     sk = default_skeleton()
     d, steps = 4, 60

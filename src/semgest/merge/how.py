@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semgest.align.when import BEAT_SEARCH_S, LEAD_FRACTION, Dropped, PlannedGesture
 from semgest.errors import SemgestError
+from semgest.merge.when import BEAT_SEARCH_S, LEAD_FRACTION, Dropped, PlannedGesture
 from semgest.motion.motion import Motion
 
 W_LOW, W_HIGH = 0.3, 0.7

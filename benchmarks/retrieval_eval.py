@@ -27,7 +27,7 @@ def run_mode(lib, spec: str, split: str, bias: float, calibrate: bool, rescore: 
         retriever = make_retriever(lib, "embedding")
         fit_threshold(retriever, examples_for(lib, "dev"))
     else:
-        retriever = make_retriever(lib, "local", mode, model_dir or None, bias=bias,
+        retriever = make_retriever(lib, "local", mode, model_dir or None, density=bias,
                                    rescore=rescore, decoder=decoder)
         if calibrate or (mode != "finetuned" or not retriever.offset):
             retriever.calibrate(examples_for(lib, "dev"))  # dev, never the split evaluated

@@ -54,8 +54,8 @@ def main():
     # boundary margins are the same quantity as the sequential decoder's
     old_bias = float(sys.argv[sys.argv.index("--old-bias") + 1]) if "--old-bias" in sys.argv \
         else 1.083
-    old = LocalRetriever(lib, "finetuned", old_dir, decoder="sequential", bias=old_bias)
-    old_fast = LocalRetriever(lib, "finetuned", old_dir, bias=old_bias)
+    old = LocalRetriever(lib, "finetuned", old_dir, decoder="sequential", density=old_bias)
+    old_fast = LocalRetriever(lib, "finetuned", old_dir, density=old_bias)
     configs = {
         "sequential (old adapter), per sentence": lambda: [old.retrieve(t) for t in texts],
         "boundary (old adapter), per sentence": lambda: [old_fast.retrieve(t) for t in texts],

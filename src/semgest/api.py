@@ -25,7 +25,7 @@ from semgest.motion.bvh import save_bvh
 from semgest.motion.gltf import save_glb
 from semgest.motion.motion import Motion
 from semgest.synth.models import Models, load_models, warm_up
-from semgest.synth.options import SynthOptions
+from semgest.synth.options import SynthOptions, renamed_fields
 from semgest.synth.outputs import write_outputs
 from semgest.synth.run import SynthResult, synthesize
 
@@ -127,7 +127,7 @@ class Synthesizer:
         ``seed=3`` or ``semantic=False``."""
         options = options or self.options
         try:
-            options = replace(options, **changes)
+            options = replace(options, **renamed_fields(changes))
         except TypeError as exc:
             raise SemgestError(f"unknown synthesis option: {exc}") from None
         result = synthesize(audio, transcript=transcript, text=text, words=words,

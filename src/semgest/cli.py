@@ -356,7 +356,7 @@ def _eval_retriever(args: argparse.Namespace) -> None:
     from semgest.commands.retrieval import eval_retriever_command
 
     print(eval_retriever_command(args.library, args.split, backend=args.backend,
-                                 mode=args.mode, model_dir=args.model, bias=args.density,
+                                 mode=args.mode, model_dir=args.model, density=args.density,
                                  base_url=args.base_url, model_name=args.model_name,
                                  as_json=args.json, progress=not args.json))
 
@@ -366,7 +366,8 @@ def _retrieve(args: argparse.Namespace) -> None:
 
     print(retrieve_command(args.text, library=args.library, backend=args.backend,
                            mode=args.mode, model_dir=args.model, as_json=args.json,
-                           bias=args.density, base_url=args.base_url, model_name=args.model_name))
+                           density=args.density, base_url=args.base_url,
+                           model_name=args.model_name))
 
 
 BACKENDS = ["local", "embedding", "openai"]
@@ -540,7 +541,7 @@ def _synth_options(args: argparse.Namespace):
 
     return SynthOptions(semantic=not args.no_semantic, beat_snap=not args.no_beat_snap,
                         blend=not args.hard_replace, seed=args.seed, retriever=args.backend,
-                        density_bias=args.density, hand_shapes=not args.decoded_hands,
+                        density=args.density, hand_shapes=not args.decoded_hands,
                         library_arms=not args.decoded_arms, asr=not args.no_asr,
                         retriever_url=args.base_url,
                         retriever_model=args.model_name)

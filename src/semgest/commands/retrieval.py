@@ -9,11 +9,11 @@ from semgest.retrieval.retriever import make_retriever
 
 
 def retrieve_command(text: str, *, library=None, backend: str = "local", mode: str | None = None,
-                     model_dir=None, as_json: bool = False, bias: float = 0.0,
+                     model_dir=None, as_json: bool = False, density: float = 0.0,
                      base_url: str | None = None, model_name: str | None = None) -> str:
     """The annotated transcript, or with ``as_json`` a JSON list of ``{word_index, word,
     gesture_id, label}``."""
-    retriever = make_retriever(library, backend, mode, model_dir, bias=bias,
+    retriever = make_retriever(library, backend, mode, model_dir, density=density,
                                base_url=base_url, model_name=model_name)
     out = retriever.retrieve(text)
     if as_json:

@@ -28,7 +28,7 @@ from semgest.errors import SemgestError
 from semgest.merge import LEAD_FRACTION, Dropped, PlannedGesture, plan_merges
 from semgest.synth.decode import merge_and_decode
 from semgest.synth.models import load_models
-from semgest.synth.options import SynthOptions
+from semgest.synth.options import SynthOptions, renamed_fields
 from semgest.synth.outputs import write_outputs
 from semgest.synth.run import SynthResult
 
@@ -73,7 +73,7 @@ MAX_RESULT_JSON_BYTES = 200_000_000
 MAX_DURATION_S = 6 * 3600.0
 OPTION_RANGES = {"ramp_seconds": (0.0, 10.0), "search_seconds": (0.0, 10.0),
                  "smooth_seconds": (0.0, 1.0), "top_k": (1, 100_000),
-                 "temperature": (1e-3, 100.0), "density_bias": (-100.0, 100.0)}
+                 "temperature": (1e-3, 100.0), "density": (-100.0, 100.0)}
 
 
 def load_result(folder: str | Path) -> ResultFolder:
@@ -139,7 +139,7 @@ def _check_options(options) -> None:
     if not isinstance(options, dict):
         raise ValueError("'options': not an object")
     defaults = SynthOptions()
-    for key, value in options.items():
+    for key, value in renamed_fields(options).items():
         if key not in SynthOptions.__dataclass_fields__:
             continue
         default = getattr(defaults, key)

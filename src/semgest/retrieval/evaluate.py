@@ -75,7 +75,7 @@ def evaluate(retriever, examples, progress: bool = False, keep_outputs: bool = T
 
 
 def evaluate_backend(library=None, split: str = "test", *, backend: str = "local",
-                     mode: str | None = None, model_dir=None, bias: float = 0.0,
+                     mode: str | None = None, model_dir=None, density: float = 0.0,
                      base_url: str | None = None, model_name: str | None = None,
                      limit: int | None = None, progress: bool = False,
                      calibrate: bool = True) -> dict:
@@ -83,10 +83,10 @@ def evaluate_backend(library=None, split: str = "test", *, backend: str = "local
 
     Thresholds come from dev, never from the split evaluated: the embedding baseline's and
     the zero-/few-shot local models' are fitted here (``calibrate``), a fine-tuned adapter
-    brings the one fitted after its training; ``bias`` adds on top."""
+    brings the one fitted after its training; ``density`` adds on top."""
     mode = mode or default_mode(backend, library, model_dir)
     lib = resolve_library(library)
-    retriever = make_retriever(lib, backend, mode, model_dir, bias=bias, base_url=base_url,
+    retriever = make_retriever(lib, backend, mode, model_dir, density=density, base_url=base_url,
                                model_name=model_name)
     if backend == "embedding":
         fit_threshold(retriever, examples_for(lib, "dev"))

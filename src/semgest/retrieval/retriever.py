@@ -59,16 +59,16 @@ class LocalRetriever:
 
     ``decoder="boundary"`` (default, :mod:`semgest.retrieval.boundary`): one pass scores
     every word boundary, then only the opened gestures are decoded; ``"sequential"``: the
-    token-by-token :class:`~semgest.retrieval.constrained.ConstrainedDecoder`. ``bias`` is
-    the density knob (> 0 places more), added to the threshold calibrated on dev (stored
-    with a fine-tuned adapter, or set by :meth:`calibrate`).
+    token-by-token :class:`~semgest.retrieval.constrained.ConstrainedDecoder`. ``density``
+    is the density knob (> 0 places more): the decoder's logit bias is it plus the offset
+    calibrated on dev (stored with a fine-tuned adapter, or set by :meth:`calibrate`).
 
     Construction reads the library's identifiers, the instruction prefix's KV state and
     the LoRA-merged weights from the disk cache of :mod:`semgest.retrieval.local` when it
     holds them (not for a ``base`` given by the caller, which has no fingerprint), so peft
     is needed only the first time; ``load_seconds`` breaks the construction time down."""
 
-    def __init__(self, library=None, mode: str = "zero", model_dir=None, *, bias: float = 0.0,
+    def __init__(self, library=None, mode: str = "zero", model_dir=None, *, density: float = 0.0,
                  shots: int = DEFAULT_SHOTS, scheme: str = "semantic", base=None,
                  rescore: bool = False, decoder: str = "boundary"):
         if mode not in MODES:
@@ -102,8 +102,8 @@ class LocalRetriever:
             base_folder = None if base else cache_dir()  # a given base has no fingerprint
         examples = few_shot_examples(self.library, self.catalog, shots) if mode == "few" else []
         prefix = prompt_prefix(self.catalog, examples)
-        self.mode, self.kind, self.user_bias = mode, decoder, bias
-        self.decoder = self._decoder(model, tokenizer, prefix, fmt, bias, rescore)
+        self.mode, self.kind, self.density = mode, decoder, density
+        self.decoder = self._decoder(model, tokenizer, prefix, fmt, density, rescore)
         # The prefix runs on the base, before the adapter: a fine-tuned model sees it with
         # its adapter off, exactly as in training.
         with self._timed("prefix_kv"):
@@ -113,15 +113,15 @@ class LocalRetriever:
                 merged = merged_model(model, model_dir, base_folder)
             self.decoder.model = self.decoder.lm = merged
 
-    def _decoder(self, model, tokenizer, prefix: str, fmt: str, bias: float, rescore: bool):
+    def _decoder(self, model, tokenizer, prefix: str, fmt: str, density: float, rescore: bool):
         from semgest.retrieval.boundary import BoundaryDecoder
         from semgest.retrieval.constrained import ConstrainedDecoder
 
         if self.kind == "boundary":
             return BoundaryDecoder(model, tokenizer, self.catalog, prefix, fmt=fmt,
-                                   bias=self.offset + bias, weight=self.weight)
+                                   bias=self.offset + density, weight=self.weight)
         return ConstrainedDecoder(model, tokenizer, self.catalog, prefix,
-                                  bias=self.offset + bias, rescore=rescore)
+                                  bias=self.offset + density, rescore=rescore)
 
     @contextlib.contextmanager
     def _timed(self, stage: str):
@@ -132,7 +132,7 @@ class LocalRetriever:
     def calibrate(self, examples) -> float:
         """Fit the threshold on ``examples`` (dev, never test): the boundary decoder takes
         the bias with the best placement F1, the sequential one the bias whose density
-        matches the reference. Returns it (the user's ``bias`` still adds on top)."""
+        matches the reference. Returns it (the user's ``density`` still adds on top)."""
         if self.kind == "boundary":
             from semgest.retrieval.boundary import calibrate
 
@@ -144,7 +144,7 @@ class LocalRetriever:
             margins = np.concatenate([self.decoder.boundary_margins(e.text) for e in examples])
             wanted = sum(len(e.gestures) for e in examples) / max(1, len(margins))
             self.offset = float(-np.quantile(margins, 1 - wanted)) if wanted > 0 else 0.0
-        self.decoder.bias = self.offset + self.user_bias
+        self.decoder.bias = self.offset + self.density
         return self.offset
 
     def retrieve(self, text: str) -> Retrieved:
@@ -275,7 +275,7 @@ def default_mode(backend: str, library=None, model_dir=None) -> str:
 
 
 def make_retriever(library=None, backend: str = "local", mode: str | None = None, model_dir=None,
-                   *, bias: float = 0.0, base_url: str | None = None,
+                   *, density: float = 0.0, base_url: str | None = None,
                    model_name: str | None = None, threshold: float | None = None,
                    rescore: bool = False, decoder: str = "boundary",
                    scheme: str = "semantic") -> Retriever:
@@ -284,7 +284,7 @@ def make_retriever(library=None, backend: str = "local", mode: str | None = None
     :func:`default_mode`."""
     mode = mode or default_mode(backend, library, model_dir)
     if backend == "local":
-        return LocalRetriever(library, mode, model_dir, bias=bias, rescore=rescore,
+        return LocalRetriever(library, mode, model_dir, density=density, rescore=rescore,
                               decoder=decoder, scheme=scheme)
     if backend == "embedding":
         return EmbeddingRetriever(resolve_library(library), threshold=threshold)

@@ -7,6 +7,10 @@ from typing import Any
 
 from semgest.merge import BEAT_SEARCH_S, RAMP_SECONDS
 
+# Former field names, still read where saved options come back (a result folder's timeline,
+# the Python API's keyword changes).
+RENAMED_FIELDS = {"density_bias": "density"}
+
 
 @dataclass
 class SynthOptions:
@@ -32,7 +36,7 @@ class SynthOptions:
     # A LoRA adapter folder used instead of the model folder's (e.g. one trained with
     # ``--scheme naive`` for the paper's naive-indexer ablation).
     retriever_adapter: str | None = None
-    density_bias: float = 0.0  # > 0 opens more gestures (local backend)
+    density: float = 0.0  # > 0 opens more gestures (local backend)
     ramp_seconds: float = RAMP_SECONDS
     search_seconds: float = BEAT_SEARCH_S
     # Gaussian low-pass of the decoded motion (2 frames at 60 fps): the decoder upsamples
@@ -44,5 +48,12 @@ class SynthOptions:
 
     @classmethod
     def from_json(cls, saved: dict[str, Any]) -> SynthOptions:
-        """Options as :meth:`as_json` wrote them, unknown keys left out."""
-        return cls(**{k: v for k, v in saved.items() if k in cls.__dataclass_fields__})
+        """Options as :meth:`as_json` wrote them, former names read as the current ones and
+        unknown keys left out."""
+        return cls(**{k: v for k, v in renamed_fields(saved).items()
+                      if k in cls.__dataclass_fields__})
+
+
+def renamed_fields(options: dict[str, Any]) -> dict[str, Any]:
+    """``options`` with former field names replaced by the current ones."""
+    return {RENAMED_FIELDS.get(k, k): v for k, v in options.items()}

@@ -411,6 +411,14 @@ def _add_backend_options(parser) -> None:
 def _add_training_commands(sub) -> None:
     train = sub.add_parser("train", help="train a stage's model")
     what = train.add_subparsers(dest="train_command", metavar="MODEL", required=True)
+    _add_train_tokenizer(what)
+    _add_train_generator(what)
+    _add_train_encoders(what)
+    _add_train_retriever(what)
+
+
+def _add_train_tokenizer(what) -> None:
+    """``semgest train tokenizer``."""
     tok = what.add_parser("tokenizer", help="body and hand residual VQ-VAE")
     tok.add_argument("--data", required=True, help="reader:path, e.g. seg:../shared/data/seg")
     tok.add_argument("--preset", choices=["tiny", "demo", "paper"], default="demo",
@@ -428,6 +436,10 @@ def _add_training_commands(sub) -> None:
     tok.add_argument("--init-from", type=Path,
                      help="start from this trained tokenizer (fine-tune on other data)")
     tok.set_defaults(func=_train_tokenizer)
+
+
+def _add_train_generator(what) -> None:
+    """``semgest train generator``, the semantic fine-tune included."""
     gen = what.add_parser("generator", help="audio-conditioned GPT over motion tokens")
     gen.add_argument("--data", help="reader:path with audio, e.g. beat:DIR")
     gen.add_argument("--tokenizer", type=Path, help="trained tokenizer folder")
@@ -453,6 +465,10 @@ def _add_training_commands(sub) -> None:
                      help="the run's length in steps (default: the preset's)")
     gen.add_argument("--seed", type=int, help="random seed (default: the preset's)")
     gen.set_defaults(func=_train_generator)
+
+
+def _add_train_encoders(what) -> None:
+    """``semgest train fgd-encoder`` and ``sc-encoder``."""
     for name, what_for, default in (
             ("fgd-encoder", "motion autoencoder of the FGD metric", None),
             ("sc-encoder", "contrastive gesture-text encoder of the Semantic Score", "library")):
@@ -470,6 +486,10 @@ def _add_training_commands(sub) -> None:
         enc.add_argument("--max-clips", type=int, help="use at most this many clips")
         enc.add_argument("--seed", type=int, help="random seed (default: the preset's)")
         enc.set_defaults(func=_train_encoder)
+
+
+def _add_train_retriever(what) -> None:
+    """``semgest train retriever``."""
     ret = what.add_parser("retriever", help="LoRA fine-tuning of the local LLM")
     ret.add_argument("--library", type=Path, help="library folder (default: shipped)")
     ret.add_argument("-o", "--output", type=Path, required=True, help="folder for the LoRA adapter")
@@ -480,6 +500,8 @@ def _add_training_commands(sub) -> None:
     ret.add_argument("--json", action="store_true", help="one JSON object on stdout")
     ret.set_defaults(func=_train_retriever)
 
+
+def _add_eval_commands(sub) -> None:
     evaluate = sub.add_parser("eval", help="evaluate a stage's model")
     what = evaluate.add_subparsers(dest="eval_command", metavar="MODEL", required=True)
     tok = what.add_parser("tokenizer", help="reconstruction, jitter, code usage")
@@ -496,6 +518,22 @@ def _add_training_commands(sub) -> None:
     gen.add_argument("--no-beat-align", action="store_true", help="skip BeatAlign")
     gen.add_argument("--seed", type=int, default=0, help="random seed of the sampling")
     gen.set_defaults(func=_eval_generator)
+    _add_eval_synth(what)
+    mot = what.add_parser("motion", help="how lifelike a motion is: speed, variety, "
+                          "gesture space, head, spine, twist; beside a reference")
+    mot.add_argument("motion", type=Path, help="the motion to measure (.bvh or SMPL-X .npz)")
+    mot.add_argument("--reference", type=Path, help="a real speaker's motion to compare with")
+    mot.add_argument("--audio", type=Path, help="the speech, for BeatAlign")
+    mot.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    mot.set_defaults(func=_eval_motion)
+    ret = what.add_parser("retriever", help="identifier validity, placement F1, density")
+    _add_backend_options(ret)
+    ret.add_argument("--split", default="test", help="which split to evaluate (default test)")
+    ret.set_defaults(func=_eval_retriever)
+
+
+def _add_eval_synth(what) -> None:
+    """``semgest eval synth``: the paper's Table 2."""
     syn = what.add_parser("synth", help="the paper's Table 2: FGD, SC, BeatAlign, diversity")
     syn.add_argument("--data", required=True,
                      help="a dataset with audio (beat2:, synthetic:, ...) or corpus[:test]")
@@ -518,18 +556,10 @@ def _add_training_commands(sub) -> None:
     _add_backend_choice(syn, default=None)
     syn.add_argument("--json", action="store_true", help="one JSON object on stdout")
     syn.set_defaults(func=_eval_synth)
-    mot = what.add_parser("motion", help="how lifelike a motion is: speed, variety, "
-                          "gesture space, head, spine, twist; beside a reference")
-    mot.add_argument("motion", type=Path, help="the motion to measure (.bvh or SMPL-X .npz)")
-    mot.add_argument("--reference", type=Path, help="a real speaker's motion to compare with")
-    mot.add_argument("--audio", type=Path, help="the speech, for BeatAlign")
-    mot.add_argument("--json", action="store_true", help="one JSON object on stdout")
-    mot.set_defaults(func=_eval_motion)
-    ret = what.add_parser("retriever", help="identifier validity, placement F1, density")
-    _add_backend_options(ret)
-    ret.add_argument("--split", default="test", help="which split to evaluate (default test)")
-    ret.set_defaults(func=_eval_retriever)
 
+
+def _add_retrieve_command(sub) -> None:
+    """``semgest retrieve``."""
     retrieve = sub.add_parser("retrieve", help="insert gesture identifiers into a transcript")
     retrieve.add_argument("text", help="the sentence(s) to annotate with gestures")
     _add_backend_options(retrieve)
@@ -761,6 +791,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_audio_commands(sub)
     _add_data_commands(sub)
     _add_training_commands(sub)
+    _add_eval_commands(sub)
+    _add_retrieve_command(sub)
     _add_serve_command(sub)
     _add_live_command(sub)
     return parser

@@ -42,6 +42,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
 from semgest.audio.transcript import Words, split_sentences
 from semgest.errors import SemgestError
@@ -50,6 +51,9 @@ from semgest.eval.motion_stats import motion_statistics
 from semgest.eval.report import SYSTEM_LABELS as SYSTEM_LABELS
 from semgest.eval.report import write_report
 from semgest.motion.motion import Motion
+from semgest.synth.models import load_models
+from semgest.synth.options import SynthOptions
+from semgest.synth.run import synthesize as synthesize_one
 
 MIN_SEGMENT_S = 0.5
 MAX_SENTENCE_WORDS = 20  # transcripts without punctuation (TextGrids) split at pauses or here
@@ -337,8 +341,6 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
     ``SynthOptions``; ``models`` (or ``model_dir``) is loaded once and passed to each call.
     ``option_overrides`` (e.g. ``{"retriever": "embedding"}``) go to every system's options.
     """
-    from tqdm import tqdm
-
     systems, omitted = plan_systems(systems, naive_adapter)
     if runs < 1:
         raise SemgestError(f"runs must be at least 1, got {runs}")
@@ -349,10 +351,6 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
     if not items:
         raise SemgestError("no test items")
     if systems and (synthesize is None or options_factory is None):
-        from semgest.synth.models import load_models
-        from semgest.synth.options import SynthOptions
-        from semgest.synth.run import synthesize as synthesize_one
-
         synthesize = synthesize or synthesize_one
         options_factory = options_factory or SynthOptions
         if models is None:
@@ -361,44 +359,26 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
         fgd_encoder = fgd_encoder or packaged_encoder("fgd")
         sc_encoder = sc_encoder or packaged_encoder("sc")
         scorers = load_scorers(fgd_encoder, sc_encoder, reference)
-
     has_gt = all(it.motion is not None for it in items)
-    real_segments = None
-    if has_gt:
-        real_segments = [seg for it in items
-                         for seg, _ in cut_segments(it.motion, it.sentence_spans())]
-    elif scorers.reference_segments:
-        real_segments = scorers.reference_segments
-
-    table: dict[str, Any] = {}
+    real_segments = _real_segments(items, scorers, has_gt)
     per_run: dict[str, list[dict[str, Any]]] = {}
     if has_gt:
         gt = score_motions(items, [it.motion for it in items], scorers, None, sigma)
         gt["fgd"] = None  # the paper's "-": the reference itself
         per_run["ground_truth"] = [gt]
-        table["ground_truth"] = summarise([gt])
-    bar = tqdm(total=runs * len(systems) * len(items), desc="eval synth", unit="synth",
-               disable=not progress)
+    synthesis = _Synthesis(synthesize, options_factory, models, library, naive_adapter,
+                           option_overrides or {})
     examples: dict[str, Motion] = {}
-    for system in systems:
-        per_run[system] = []
-        for r in range(runs):
-            motions, gestures = [], []
-            for item in items:
-                options = options_factory(**{**system_options(system, naive_adapter),
-                                             **(option_overrides or {})}, seed=seed + r)
-                result = synthesize(item.audio, words=item.words, models=models,
-                                    library=library, options=options)
-                motions.append(result.motion)
-                gestures.append(len(_timeline(result).get("gestures", [])))
-                bar.update(1)
-            if r == 0:
-                examples[system] = motions[0]
-            scores = score_motions(items, motions, scorers, real_segments, sigma, gestures)
-            scores["seed"] = seed + r
-            per_run[system].append(scores)
-        table[system] = summarise(per_run[system])
-    bar.close()
+    with tqdm(total=runs * len(systems) * len(items), desc="eval synth", unit="synth",
+              disable=not progress) as bar:
+        for system in systems:
+            per_run[system] = []
+            for r in range(runs):
+                motions, gestures = synthesis.motions(items, system, seed + r, bar)
+                examples.setdefault(system, motions[0])
+                scores = score_motions(items, motions, scorers, real_segments, sigma, gestures)
+                per_run[system].append({**scores, "seed": seed + r})
+    table = {name: summarise(rs) for name, rs in per_run.items()}
     result = {
         "data": data, "items": len(items), "max_items": max_items, "runs": runs, "seed": seed,
         "segments": sum(len(it.sentence_spans()) for it in items),
@@ -410,16 +390,59 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
         "naive_adapter": str(naive_adapter) if naive_adapter else None,
         "omitted": omitted,
         "beat_align_sigma_s": sigma, "option_overrides": option_overrides or {},
-        "table": table, "per_run": per_run,
-        "motion_statistics": {name: {k: float(np.mean([r["motion_statistics"][k] for r in rs]))
-                                     for k in rs[0]["motion_statistics"]}
-                              for name, rs in per_run.items() if rs},
+        "table": table, "per_run": per_run, "motion_statistics": _mean_statistics(per_run),
     }
     if out_dir is not None:
-        if has_gt:
-            examples = {"ground_truth": items[0].motion, **examples}
-        result["report"] = str(write_report(result, out_dir, example_item=items[0],
-                                            example_motions=examples))
-        (Path(out_dir) / "results.json").write_text(json.dumps(result, indent=1) + "\n",
-                                                    encoding="utf-8")
+        _write_results(result, out_dir, items, examples, has_gt)
     return result
+
+
+@dataclass
+class _Synthesis:
+    """How each item of a system's run is synthesised."""
+
+    synthesize: Callable[..., Any]
+    options_factory: Callable[..., Any]
+    models: Any
+    library: Any
+    naive_adapter: str | Path | None
+    overrides: dict[str, Any]
+
+    def motions(self, items: list[EvalItem], system: str, seed: int,
+                bar) -> tuple[list[Motion], list[int]]:
+        """Each item's motion and number of placed gestures."""
+        motions, gestures = [], []
+        for item in items:
+            options = self.options_factory(**{**system_options(system, self.naive_adapter),
+                                              **self.overrides}, seed=seed)
+            result = self.synthesize(item.audio, words=item.words, models=self.models,
+                                     library=self.library, options=options)
+            motions.append(result.motion)
+            gestures.append(len(_timeline(result).get("gestures", [])))
+            bar.update(1)
+        return motions, gestures
+
+
+def _real_segments(items: list[EvalItem], scorers: Scorers, has_gt: bool):
+    """The real side of FGD: the items' own motion cut into sentences, else the scorers'
+    reference segments (None when there are neither)."""
+    if has_gt:
+        return [seg for it in items for seg, _ in cut_segments(it.motion, it.sentence_spans())]
+    return scorers.reference_segments or None
+
+
+def _mean_statistics(per_run: dict[str, list[dict[str, Any]]]) -> dict[str, dict[str, float]]:
+    return {name: {k: float(np.mean([r["motion_statistics"][k] for r in rs]))
+                   for k in rs[0]["motion_statistics"]}
+            for name, rs in per_run.items() if rs}
+
+
+def _write_results(result: dict[str, Any], out_dir: str | Path, items: list[EvalItem],
+                   examples: dict[str, Motion], has_gt: bool) -> None:
+    """``report.md`` with its plots and ``results.json`` into ``out_dir``."""
+    if has_gt:
+        examples = {"ground_truth": items[0].motion, **examples}
+    result["report"] = str(write_report(result, out_dir, example_item=items[0],
+                                        example_motions=examples))
+    (Path(out_dir) / "results.json").write_text(json.dumps(result, indent=1) + "\n",
+                                                encoding="utf-8")

@@ -14,8 +14,9 @@ absolute position, so readers that add the two (three.js) and readers that do no
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import ClassVar, NoReturn
 
 import numpy as np
 
@@ -93,107 +94,139 @@ def _frame_rate(frame_time: float) -> float:
 
 # -- hierarchy ------------------------------------------------------------------------------
 def _parse_hierarchy(lines: list[str], path) -> tuple[Skeleton, int]:
-    names: list[str] = []
-    parents: list[int] = []
-    offsets: list[list[float]] = []
-    channels: list[tuple[str, ...]] = []
-    end_sites: dict[int, np.ndarray] = {}
-    stack: list[int] = []  # open joints; -2 marks an End Site block
-    pending: int | None = None  # joint (or -2) whose "{" is expected next
-    seen_root = False
-
-    def fail(i: int, msg: str):
-        raise MotionFormatError(msg, path, f"line {i + 1}")
-
+    """The skeleton of the HIERARCHY section and the index of the MOTION line."""
+    parser = _HierarchyParser(path)
     for i, line in enumerate(lines):
         tok = line.split()
-        if not tok:
-            continue
-        key = tok[0]
-        if pending is not None and key != "{":
-            # Without this, the OFFSET and CHANNELS that follow would land on the parent.
-            fail(i, f"expected '{{' after {'End Site' if pending == -2 else names[pending]!r}")
-        if key == "HIERARCHY":
-            continue
-        if key == "MOTION":
-            if stack or pending is not None:
-                fail(i, "MOTION before the hierarchy was closed (missing '}')")
-            if not names:
-                fail(i, "no ROOT joint before MOTION")
-            return Skeleton(names, parents, offsets, channels, end_sites), i
-        if key in ("ROOT", "JOINT"):
-            if len(tok) < 2:
-                fail(i, f"{key} without a joint name")
-            if key == "ROOT" and (seen_root or stack):
-                fail(i, "a second ROOT (only one skeleton per file is supported)")
-            if key == "JOINT" and not stack:
-                fail(i, "JOINT outside of any ROOT")
-            if stack and stack[-1] == -2:
-                fail(i, "JOINT inside an End Site")
-            seen_root = True
-            name = " ".join(tok[1:])
-            if len(names) >= MAX_JOINTS:
-                fail(i, f"more than {MAX_JOINTS} joints")
-            if len(stack) >= MAX_DEPTH:
-                fail(i, f"joints nested more than {MAX_DEPTH} deep")
-            if name in names:
-                fail(i, f"duplicate joint name {name!r}")
-            names.append(name)
-            parents.append(stack[-1] if stack else -1)
-            offsets.append([0.0, 0.0, 0.0])
-            channels.append(())
-            pending = len(names) - 1
-        elif key == "End":
-            if not stack or stack[-1] == -2:
-                fail(i, "End Site outside of a joint")
-            pending = -2
-        elif key == "{":
-            if pending is None:
-                fail(i, "'{' without a ROOT, JOINT or End Site before it")
-            stack.append(pending)
-            pending = None
-        elif key == "}":
-            if not stack:
-                fail(i, "unbalanced '}'")
-            stack.pop()
-        elif key == "OFFSET":
-            if not stack:
-                fail(i, "OFFSET outside of a joint")
-            if len(tok) != 4:
-                fail(i, f"OFFSET needs three numbers, got {len(tok) - 1}")
-            try:
-                off = [float(v) for v in tok[1:4]]
-            except ValueError:
-                fail(i, f"OFFSET values are not numbers: {' '.join(tok[1:4])[:60]!r}")
-            if not all(math.isfinite(v) and abs(v) <= MAX_ABS_VALUE for v in off):
-                fail(i, f"OFFSET needs three finite numbers of at most {MAX_ABS_VALUE:g}")
-            if stack[-1] == -2:
-                end_sites[stack[-2]] = np.array(off)
-            else:
-                offsets[stack[-1]] = off
-        elif key == "CHANNELS":
-            if not stack or stack[-1] == -2:
-                fail(i, "CHANNELS outside of a joint")
-            try:
-                count = int(tok[1])
-            except (IndexError, ValueError):
-                fail(i, "CHANNELS needs a count")
-            chans = tuple(tok[2:])
-            if len(chans) != count:
-                fail(i, f"CHANNELS says {count} but lists {len(chans)}")
-            unknown = [c for c in chans if c not in _KNOWN_CHANNELS]
-            if unknown:
-                fail(i, f"unknown channel {unknown[0][:40]!r}")
-            if len(set(chans)) != len(chans):
-                fail(i, "a channel is listed twice")
-            channels[stack[-1]] = chans
-        else:
-            fail(i, f"unexpected {key[:40]!r} in the hierarchy")
-    if not names:
+        if tok and parser.read(i, tok):
+            return parser.skeleton(), i
+    if not parser.names:
         raise MotionFormatError("file is empty, or has no ROOT joint", path, "line 1")
     raise MotionFormatError(
         "file ends before the MOTION section (truncated hierarchy?)", path, f"line {len(lines)}"
     )
+
+
+END_SITE = -2  # on the stack of open blocks: an End Site, not a joint
+
+
+class _HierarchyParser:
+    """The joints, offsets, channels and End Sites read so far, line by line."""
+
+    def __init__(self, path):
+        self.path = path
+        self.names: list[str] = []
+        self.parents: list[int] = []
+        self.offsets: list[list[float]] = []
+        self.channels: list[tuple[str, ...]] = []
+        self.end_sites: dict[int, np.ndarray] = {}
+        self.stack: list[int] = []  # open joints and End Sites
+        self.pending: int | None = None  # joint (or END_SITE) whose "{" is expected next
+        self.seen_root = False
+
+    def fail(self, i: int, msg: str) -> NoReturn:
+        raise MotionFormatError(msg, self.path, f"line {i + 1}")
+
+    def skeleton(self) -> Skeleton:
+        return Skeleton(self.names, self.parents, self.offsets, self.channels, self.end_sites)
+
+    def read(self, i: int, tok: list[str]) -> bool:
+        """Take one non-blank line; True at the MOTION line that ends the hierarchy."""
+        key = tok[0]
+        if self.pending is not None and key != "{":
+            # Without this, the OFFSET and CHANNELS that follow would land on the parent.
+            what = "End Site" if self.pending == END_SITE else self.names[self.pending]
+            self.fail(i, f"expected '{{' after {what!r}")
+        if key == "HIERARCHY":
+            return False
+        if key == "MOTION":
+            if self.stack or self.pending is not None:
+                self.fail(i, "MOTION before the hierarchy was closed (missing '}')")
+            if not self.names:
+                self.fail(i, "no ROOT joint before MOTION")
+            return True
+        step = self._STEPS.get(key)
+        if step is None:
+            self.fail(i, f"unexpected {key[:40]!r} in the hierarchy")
+        step(self, i, tok)
+        return False
+
+    def joint(self, i: int, tok: list[str]) -> None:
+        key, stack = tok[0], self.stack
+        if len(tok) < 2:
+            self.fail(i, f"{key} without a joint name")
+        if key == "ROOT" and (self.seen_root or stack):
+            self.fail(i, "a second ROOT (only one skeleton per file is supported)")
+        if key == "JOINT" and not stack:
+            self.fail(i, "JOINT outside of any ROOT")
+        if stack and stack[-1] == END_SITE:
+            self.fail(i, "JOINT inside an End Site")
+        self.seen_root = True
+        name = " ".join(tok[1:])
+        if len(self.names) >= MAX_JOINTS:
+            self.fail(i, f"more than {MAX_JOINTS} joints")
+        if len(stack) >= MAX_DEPTH:
+            self.fail(i, f"joints nested more than {MAX_DEPTH} deep")
+        if name in self.names:
+            self.fail(i, f"duplicate joint name {name!r}")
+        self.names.append(name)
+        self.parents.append(stack[-1] if stack else -1)
+        self.offsets.append([0.0, 0.0, 0.0])
+        self.channels.append(())
+        self.pending = len(self.names) - 1
+
+    def end_site(self, i: int, tok: list[str]) -> None:
+        if not self.stack or self.stack[-1] == END_SITE:
+            self.fail(i, "End Site outside of a joint")
+        self.pending = END_SITE
+
+    def open_block(self, i: int, tok: list[str]) -> None:
+        if self.pending is None:
+            self.fail(i, "'{' without a ROOT, JOINT or End Site before it")
+        self.stack.append(self.pending)
+        self.pending = None
+
+    def close_block(self, i: int, tok: list[str]) -> None:
+        if not self.stack:
+            self.fail(i, "unbalanced '}'")
+        self.stack.pop()
+
+    def offset(self, i: int, tok: list[str]) -> None:
+        if not self.stack:
+            self.fail(i, "OFFSET outside of a joint")
+        if len(tok) != 4:
+            self.fail(i, f"OFFSET needs three numbers, got {len(tok) - 1}")
+        try:
+            off = [float(v) for v in tok[1:4]]
+        except ValueError:
+            self.fail(i, f"OFFSET values are not numbers: {' '.join(tok[1:4])[:60]!r}")
+        if not all(math.isfinite(v) and abs(v) <= MAX_ABS_VALUE for v in off):
+            self.fail(i, f"OFFSET needs three finite numbers of at most {MAX_ABS_VALUE:g}")
+        if self.stack[-1] == END_SITE:
+            self.end_sites[self.stack[-2]] = np.array(off)
+        else:
+            self.offsets[self.stack[-1]] = off
+
+    def channel_list(self, i: int, tok: list[str]) -> None:
+        if not self.stack or self.stack[-1] == END_SITE:
+            self.fail(i, "CHANNELS outside of a joint")
+        try:
+            count = int(tok[1])
+        except (IndexError, ValueError):
+            self.fail(i, "CHANNELS needs a count")
+        chans = tuple(tok[2:])
+        if len(chans) != count:
+            self.fail(i, f"CHANNELS says {count} but lists {len(chans)}")
+        unknown = [c for c in chans if c not in _KNOWN_CHANNELS]
+        if unknown:
+            self.fail(i, f"unknown channel {unknown[0][:40]!r}")
+        if len(set(chans)) != len(chans):
+            self.fail(i, "a channel is listed twice")
+        self.channels[self.stack[-1]] = chans
+
+    _STEPS: ClassVar[dict[str, Callable]] = {"ROOT": joint, "JOINT": joint, "End": end_site,
+                                              "{": open_block, "}": close_block,
+                                              "OFFSET": offset, "CHANNELS": channel_list}
 
 
 def _parse_motion_header(lines: list[str], start: int, path) -> tuple[int, float, int]:

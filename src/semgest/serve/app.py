@@ -136,6 +136,15 @@ def create_app(synthesizer_factory: SynthesizerFactory, results_dir: str | Path,
     async def upload_page() -> HTMLResponse:
         return HTMLResponse(page, headers={"Cache-Control": "no-cache"})
 
+    _add_live_routes(app, live, live_character, max_text_chars)
+    _add_job_routes(app, jobs, limits)
+    return app
+
+
+def _add_live_routes(app: FastAPI, live: LiveSource | None, live_character: LiveCharacter | None,
+                     max_text_chars: int) -> None:
+    """``/api/live`` (a WebSocket of live messages) and the live card's character and
+    three.js."""
     @app.websocket("/api/live")
     async def live_stream(socket: WebSocket) -> None:
         await socket.accept()
@@ -175,6 +184,9 @@ def create_app(synthesizer_factory: SynthesizerFactory, results_dir: str | Path,
         return Response(three_bundle(), media_type="text/javascript",
                         headers={"Cache-Control": "max-age=86400"})
 
+
+def _add_job_routes(app: FastAPI, jobs: JobQueue, limits: dict[str, Any]) -> None:
+    """``/api/health`` and the jobs: create, status, result files."""
     @app.get("/api/health")
     async def health() -> dict[str, Any]:
         return {"status": jobs.model_status, "error": jobs.model_error,
@@ -216,8 +228,6 @@ def create_app(synthesizer_factory: SynthesizerFactory, results_dir: str | Path,
             raise HTTPException(404, f"job {job.id} has no file {name!r}; it offers "
                                      f"{', '.join(job.files) or 'none yet'}")
         return FileResponse(path, media_type=RESULT_FILES[name])
-
-    return app
 
 
 def _make_results_folder(folder: Path) -> None:

@@ -24,7 +24,7 @@ def test_rows_mask_the_prompt(tokenizer, catalog):
 
 
 def test_train_save_resume_decode(tiny_model, tokenizer, catalog, tmp_path):
-    config = TrainConfig(epochs=30, batch_size=3, lr=1e-1, rank=8, alpha=16,
+    config = TrainConfig(epochs=30, batch_size=3, learning_rate=1e-1, rank=8, alpha=16,
                          checkpoint_every=5, dropout=0.0)
     state = train_lora(tiny_model, tokenizer, catalog, EXAMPLES, tmp_path, config=config,
                        progress=False)
@@ -59,7 +59,7 @@ def test_decisions_decode_through_the_boundary_decoder(tiny_model, tokenizer, ca
 
     from semgest.retrieval.boundary import BoundaryDecoder
 
-    config = TrainConfig(epochs=40, batch_size=3, lr=5e-2, rank=8, alpha=16, dropout=0.0,
+    config = TrainConfig(epochs=40, batch_size=3, learning_rate=5e-2, rank=8, alpha=16, dropout=0.0,
                          lora_layers=1.0, checkpoint_every=100)
     base = copy.deepcopy(tiny_model)
     train_lora(tiny_model, tokenizer, catalog, EXAMPLES, tmp_path, config=config,

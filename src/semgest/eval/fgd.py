@@ -71,21 +71,17 @@ class FGDConfig(DictConfig):
 
 @dataclass(frozen=True)
 class FGDTrainConfig(BaseTrainConfig):
+    """The shared fields are :class:`BaseTrainConfig`'s; only this stage's own fields and
+    changed defaults are declared here. ``max_clips`` counts per part
+    of the data spec."""
+
     window_seconds: float = 2.0
-    batch_size: int = 32
     max_steps: int = 4000
     learning_rate: float = 1e-3
-    min_lr_ratio: float = 0.1
     warmup_steps: int = 50
-    weight_decay: float = 0.0
-    grad_clip: float = 1.0
     w_velocity: float = 1.0
     dev_clips: int = 20
-    max_clips: int | None = None  # per part of the data spec (tests)
     log_every: int = 20
-    checkpoint_every: int = 500
-    seed: int = 0
-    threads: int = 1
 
 
 @dataclass(frozen=True)

@@ -92,23 +92,22 @@ class SCConfig(DictConfig):
 
 @dataclass(frozen=True)
 class SCTrainConfig(BaseTrainConfig):
+    """The shared fields are :class:`BaseTrainConfig`'s; only this stage's own fields and
+    changed defaults are declared here. ``max_clips`` counts per part
+    of the data spec."""
+
     batch_size: int = 48  # distinct gestures per batch
     max_steps: int = 3000
     learning_rate: float = 1e-3
     min_lr_ratio: float = 0.05
     warmup_steps: int = 50
     weight_decay: float = 1e-2
-    grad_clip: float = 1.0
     jitter_seconds: float = 0.15  # random shift of the stroke window
     feature_noise: float = 0.05  # Gaussian noise on normalised features
     mirror_probability: float = 0.5  # left/right mirror image of the clip
     max_tempo_change: float = 1.25  # time stretch by a factor in [1/this, this]
     heldout_gesture_ratio: float = 0.1
-    max_clips: int | None = None  # per part of the data spec (tests)
     log_every: int = 25
-    checkpoint_every: int = 500
-    seed: int = 0
-    threads: int = 1
 
 
 @dataclass(frozen=True)

@@ -54,19 +54,12 @@ class GeneratorConfig(DictConfig):
 
 @dataclass(frozen=True)
 class GeneratorTrainConfig(BaseTrainConfig):
+    """The shared fields are :class:`BaseTrainConfig`'s; only this stage's own fields and
+    changed defaults are declared here."""
+
     clip_seconds: float = 4.0  # paired training clips (Sec. 7.1: 4 s)
-    batch_size: int = 32
-    max_steps: int = 20000
-    learning_rate: float = 3e-4
-    min_lr_ratio: float = 0.1
-    warmup_steps: int = 200
     weight_decay: float = 0.1
-    grad_clip: float = 1.0
     dev_clips: int = 20  # held out by clip, seeded
-    max_clips: int | None = None
-    checkpoint_every: int = 500
-    checkpoint_minutes: float = 5.0
-    log_every: int = 10
     # Every this many steps the dev clips' teacher-forced loss is logged and the model with
     # the lowest so far is kept in ``best_dev/`` (0: neither). The run still exports its
     # last step: teacher-forced loss does not see stroke timing (docs/decisions.md).

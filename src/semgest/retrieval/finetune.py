@@ -47,7 +47,7 @@ class TrainConfig:
 
     epochs: float = 4.0
     batch_size: int = 8
-    lr: float = 1e-3
+    learning_rate: float = 1e-3
     rank: int = 32
     alpha: int = 64
     dropout: float = 0.05
@@ -279,7 +279,7 @@ def train_lora(model, tokenizer, catalog: Catalog, examples: list[Example], out_
     steps_per_epoch = math.ceil(len(rows) / config.batch_size)
     total = max(1, int(config.epochs * steps_per_epoch))
     trainable = [p for p in model.parameters() if p.requires_grad]
-    optimizer = torch.optim.AdamW(trainable, lr=config.lr, weight_decay=0.0)
+    optimizer = torch.optim.AdamW(trainable, lr=config.learning_rate, weight_decay=0.0)
     budget, began = 60 * config.max_minutes, time.monotonic()
     deadline = began + budget
 

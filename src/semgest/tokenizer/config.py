@@ -72,18 +72,13 @@ class TokenizerConfig(DictConfig):
 
 @dataclass(frozen=True)
 class TrainConfig(BaseTrainConfig):
+    """The shared fields are :class:`BaseTrainConfig`'s; only this stage's own fields and
+    changed defaults are declared here."""
+
     window_seconds: float = 2.0  # training clip length (Sec. 7.1: 2 s)
     batch_size: int = 64
-    max_steps: int = 20000
     learning_rate: float = 2e-4
-    min_lr_ratio: float = 0.1
-    warmup_steps: int = 200
-    weight_decay: float = 0.0
-    grad_clip: float = 1.0
     dev_clips: int = 44  # held out by clip, seeded
-    max_clips: int | None = None  # use only this many clips (tests)
-    checkpoint_every: int = 500  # steps
-    checkpoint_minutes: float = 5.0  # also checkpoint at least this often
 
 
 # Fields that say how codebooks are kept up during training, not what the network is: a

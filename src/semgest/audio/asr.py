@@ -9,7 +9,7 @@
 Recognised words keep their punctuation as written ("kill,"), one :class:`Word` each.
 By default they are then re-timed by this project's forced aligner
 (:mod:`semgest.audio.align`) against the same recording: Whisper's own word times are
-~2.5x further off (see :func:`retime_words`).
+further off (see :func:`retime_words`; figures in docs/decisions.md).
 """
 
 from __future__ import annotations
@@ -115,9 +115,9 @@ def transcribe(audio_path: str | Path, threads: int = DEFAULT_THREADS, retime: b
 def retime_words(audio_path: str | Path, words: Words) -> Words:
     """``words`` (recognised in ``audio_path``) with times from the forced aligner.
 
-    Whisper's word times run late by ~80-100 ms on BEAT2 (median error 100 ms); aligned
-    against the speech they are within 40 ms, for ~2 s of CPU per minute. When the
-    alignment is unsure (low confidence, or it refuses the words) Whisper's times stay.
+    Whisper's word times run late; aligned against the speech they are much closer, for
+    little CPU (docs/decisions.md). When the alignment is unsure (low confidence, or it
+    refuses the words) Whisper's times stay.
     """
     try:
         with warnings.catch_warnings():

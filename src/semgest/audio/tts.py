@@ -15,7 +15,7 @@ Two engines, chosen by ``engine="auto"``:
 A third, for forced alignment only: **espeak-ng's library** (``libespeak-ng``, from the pip
 package ``espeakng-loader`` when installed, else the Debian package) speaking whole
 phrases in one call (:func:`iter_espeak_phrases`), its word times taken from the
-synthesiser's own word and phoneme events. Formant speech sounds robotic, but it is ~50x
+synthesiser's own word and phoneme events. Formant speech sounds robotic, but it is far
 cheaper than piper's neural vocoder, which is what matters for a reference that only
 dynamic time warping ever listens to.
 
@@ -170,8 +170,8 @@ def _phoneme_owners(phonemes: list[str], words: list[str]) -> list[int | None]:
                 owners[keyed[k]] = target_word[max(0, j1 - 1)]
     for i in range(len(phonemes) - 2, -1, -1):
         # A stress mark belongs to what follows; so does a word gap, which the voice
-        # spends on the next word's onset (on BEAT2, starts come ~50 ms late without it,
-        # while ends match), unless it follows punctuation, where it is part of a pause.
+        # spends on the next word's onset (without it word starts come late while ends
+        # match), unless it follows punctuation, where it is part of a pause.
         word_gap = phonemes[i] == " " and i > 0 and phonemes[i - 1] not in _PUNCT
         if (phonemes[i] in _STRESS or word_gap) and owners[i + 1] is not None:
             owners[i] = owners[i + 1]

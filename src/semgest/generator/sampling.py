@@ -140,7 +140,7 @@ def step_state(model: GeneratorModel, codes: torch.Tensor, audio_ctx: torch.Tens
 # arithmetic on k Python floats, with the uniform numbers drawn up front from the same
 # seeded stream. Not done: projecting the audio of all steps in one matmul up front. MKL's
 # result for a row depends on how many rows a matmul has (by an ulp), so the states would
-# no longer match the module path bit for bit, for ~5 us a step.
+# no longer match the module path bit for bit, for a few microseconds a step.
 
 
 def _linear(layer: torch.nn.Linear) -> tuple[torch.Tensor, torch.Tensor]:

@@ -97,7 +97,7 @@ class Motion:
 
         Each joint's block is then contiguous, so a rest offset is moved by one BLAS
         matrix-vector product instead of a strided einsum; positions alone skip the
-        global rotations of leaf joints. Together about 30% faster than time-major.
+        global rotations of leaf joints. Together faster than time-major.
         """
         t, j = self.rotations.shape[:2]
         parents, offsets = self.skeleton.parents, self.skeleton.offsets

@@ -48,7 +48,7 @@ def euler_to_quat(angles_deg: np.ndarray, order: str) -> np.ndarray:
     """``[..., k]`` Euler angles in degrees (BVH ``order``, k axes) to ``[..., 4]`` quaternions.
 
     Composes one elementary quaternion per axis. Same result as scipy's intrinsic
-    ``from_euler`` (the tests check it), about 10x faster, which matters for BVH loading.
+    ``from_euler`` (the tests check it), and faster, which matters for BVH loading.
     """
     half = np.radians(np.asarray(angles_deg, dtype=np.float64)) * 0.5
     sin, cos = np.sin(half), np.cos(half)

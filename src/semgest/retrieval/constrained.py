@@ -207,7 +207,7 @@ class ConstrainedDecoder(PrefixedDecoder):
         """Whole-sequence choice: every gesture's ``" (ID LABEL)"`` scored at once (sum of
         token log-probabilities, labels included) in one batched forward, so the label's
         words count as evidence, not only the digits. Experimental and off by default: it
-        copies the cache once per gesture (~29 s a sentence for 106 gestures on this CPU)."""
+        copies the cache once per gesture, which is slow (docs/decisions.md)."""
         entries = self.catalog.entries
         sequences = [self.encode(gesture_segment(e)) for e in entries]
         width, past = max(map(len, sequences)), cache.get_seq_length()

@@ -3,7 +3,8 @@
 The library's rule (``"tokens"``) counts tokens: a code that quantises one long held pose
 of a single clip looks as healthy as one that every clip passes through. On SeG (one
 gesture per clip) level 0 then keeps many codes that only two or three training clips
-reach, and 30-45% of the codebook goes unused on 44 held-out clips. Here instead:
+reach, and much of the codebook goes unused on held-out clips (docs/decisions.md). Here
+instead:
 
 * usage is a moving average of the number of training windows a code appears in (once per
   window, however long it is held there);

@@ -128,3 +128,15 @@ def random_motion(
     quats = Rotation.from_rotvec(rotvec.reshape(-1, 3)).as_quat().reshape(frames, -1, 4)
     root = skeleton.offsets[0] + rng.normal(scale=5.0, size=(frames, 3))
     return Motion(skeleton, fps, root, quats)
+
+
+def sinusoidal_rotations(frames: int, fps: float, seed: int, amplitude: float) -> np.ndarray:
+    """``[T, J, 4]`` smooth joint rotations of the default skeleton: per axis a sine of
+    ``amplitude`` radians at a random frequency (0.3-1.5 Hz) and phase, different per seed."""
+    rng = np.random.default_rng(seed)
+    joints = len(default_skeleton())
+    t = np.arange(frames)[:, None, None] / fps
+    freq = rng.uniform(0.3, 1.5, (1, joints, 3))
+    phase = rng.uniform(0, 2 * np.pi, (1, joints, 3))
+    rotvec = amplitude * np.sin(2 * np.pi * freq * t + phase)
+    return Rotation.from_rotvec(rotvec.reshape(-1, 3)).as_quat().reshape(frames, joints, 4)

@@ -1,16 +1,16 @@
-"""Helpers for the similar-gesture tests: a tiny real tokenizer, synthetic motion, pasting clips."""
+"""Helpers for the similar-gesture tests: a tiny tokenizer, synthetic motion, pasted clips."""
 
 from __future__ import annotations
 
 from dataclasses import replace
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from semgest.motion import Motion
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.skeletons import default_skeleton
 from semgest.tokenizer import GestureTokenizer, get_preset
+from skeleton_fakes import sinusoidal_rotations
 
 GESTURE = "thumbs_up"
 PASTE_AT = 160  # frames: a whole number of window strides (2 tokens of 4 frames)
@@ -18,16 +18,10 @@ PASTE_AT = 160  # frames: a whole number of window strides (2 tokens of 4 frames
 
 def wobble(frames: int, seed: int, fps: float = 60.0) -> Motion:
     """Smooth random joint rotations on the default skeleton, standing still."""
-    rng = np.random.default_rng(seed)
     sk = default_skeleton()
-    t = np.arange(frames)[:, None, None] / fps
-    freq = rng.uniform(0.3, 1.5, (1, len(sk), 3))
-    phase = rng.uniform(0, 2 * np.pi, (1, len(sk), 3))
-    rotvec = 0.25 * np.sin(2 * np.pi * freq * t + phase)
-    quats = Rotation.from_rotvec(rotvec.reshape(-1, 3)).as_quat().reshape(frames, len(sk), 4)
     root = np.zeros((frames, 3))
     root[:, 1] = sk.offsets[0, 1] if sk.offsets[0, 1] > 1 else 95.0
-    return Motion(sk, fps, root, quats)
+    return Motion(sk, fps, root, sinusoidal_rotations(frames, fps, seed, 0.25))
 
 
 def paste(base: Motion, clip: Motion, at: int) -> Motion:

@@ -1,4 +1,5 @@
-"""The ``semgest`` command line: argument parsing only, the work lives in the stages."""
+"""The ``semgest`` command line: argument parsing; the work lives in the stages and the text
+that commands print in :mod:`semgest.commands`."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""The ``semgest`` command line: argument parsing only, the work lives in the stages."""
+"""The ``semgest`` command line: argument parsing; the work lives in the stages and the text
+that commands print in :mod:`semgest.commands`."""
 
 from __future__ import annotations
 
@@ -128,19 +129,12 @@ def _library_assign_ids(args: argparse.Namespace) -> None:
 
 
 def _library_similar(args: argparse.Namespace) -> None:
-    import os
-    import sys
+    from semgest.commands.library import similar_command
 
-    from semgest.edit.commands import similar_command
-    from semgest.pipeline import PACKAGE_MODELS
-
-    tokenizer = (args.tokenizer or os.environ.get("SEMGEST_TOKENIZER")
-                 or PACKAGE_MODELS / "tokenizer")
-    variant = int(args.variant) if args.variant.isdigit() else args.variant
-    print(similar_command(args.gesture, args.base, library=args.library, tokenizer_dir=tokenizer,
-                          threshold=args.threshold, top=args.top, json_out=args.json,
-                          add_to=args.add_to, vision_url=args.vision_url,
-                          vision_model=args.vision_model, variant=variant,
+    print(similar_command(args.gesture, args.base, library=args.library,
+                          tokenizer_dir=args.tokenizer, threshold=args.threshold, top=args.top,
+                          json_out=args.json, add_to=args.add_to, vision_url=args.vision_url,
+                          vision_model=args.vision_model, variant=args.variant,
                           parts=tuple(args.parts.split(",")), max_per_file=args.per_clip,
                           centre=args.centre, cache=not args.no_cache,
                           progress=sys.stderr.isatty() and not args.json))
@@ -274,9 +268,9 @@ def _train_tokenizer(args: argparse.Namespace) -> None:
 
 
 def _train_retriever(args: argparse.Namespace) -> None:
-    from semgest.retrieval.retriever import train_command
+    from semgest.retrieval.retriever import train_retriever
 
-    state = train_command(args.library, args.output, max_minutes=args.max_minutes,
+    state = train_retriever(args.library, args.output, max_minutes=args.max_minutes,
                           scheme=args.scheme)
     print(json.dumps(state, default=str) if args.json else f"wrote {args.output}")
 
@@ -360,19 +354,21 @@ def _eval_motion(args: argparse.Namespace) -> None:
 
 
 def _eval_retriever(args: argparse.Namespace) -> None:
-    from semgest.retrieval.evaluate import eval_command
+    from semgest.commands.retrieval import eval_retriever_command
 
-    print(eval_command(args.library, args.split, backend=args.backend, mode=args.mode,
-                       model_dir=args.model, bias=args.density, base_url=args.base_url,
-                       model_name=args.model_name, as_json=args.json, progress=not args.json))
+    print(eval_retriever_command(args.library, args.split, backend=args.backend,
+                                 mode=args.mode, model_dir=args.model, density=args.density,
+                                 base_url=args.base_url, model_name=args.model_name,
+                                 as_json=args.json, progress=not args.json))
 
 
 def _retrieve(args: argparse.Namespace) -> None:
-    from semgest.retrieval.retriever import retrieve_command
+    from semgest.commands.retrieval import retrieve_command
 
     print(retrieve_command(args.text, library=args.library, backend=args.backend,
                            mode=args.mode, model_dir=args.model, as_json=args.json,
-                           bias=args.density, base_url=args.base_url, model_name=args.model_name))
+                           density=args.density, base_url=args.base_url,
+                           model_name=args.model_name))
 
 
 BACKENDS = ["local", "embedding", "openai"]
@@ -416,6 +412,14 @@ def _add_backend_options(parser) -> None:
 def _add_training_commands(sub) -> None:
     train = sub.add_parser("train", help="train a stage's model")
     what = train.add_subparsers(dest="train_command", metavar="MODEL", required=True)
+    _add_train_tokenizer(what)
+    _add_train_generator(what)
+    _add_train_encoders(what)
+    _add_train_retriever(what)
+
+
+def _add_train_tokenizer(what) -> None:
+    """``semgest train tokenizer``."""
     tok = what.add_parser("tokenizer", help="body and hand residual VQ-VAE")
     tok.add_argument("--data", required=True, help="reader:path, e.g. seg:../shared/data/seg")
     tok.add_argument("--preset", choices=["tiny", "demo", "paper"], default="demo",
@@ -433,6 +437,10 @@ def _add_training_commands(sub) -> None:
     tok.add_argument("--init-from", type=Path,
                      help="start from this trained tokenizer (fine-tune on other data)")
     tok.set_defaults(func=_train_tokenizer)
+
+
+def _add_train_generator(what) -> None:
+    """``semgest train generator``, the semantic fine-tune included."""
     gen = what.add_parser("generator", help="audio-conditioned GPT over motion tokens")
     gen.add_argument("--data", help="reader:path with audio, e.g. beat:DIR")
     gen.add_argument("--tokenizer", type=Path, help="trained tokenizer folder")
@@ -458,6 +466,10 @@ def _add_training_commands(sub) -> None:
                      help="the run's length in steps (default: the preset's)")
     gen.add_argument("--seed", type=int, help="random seed (default: the preset's)")
     gen.set_defaults(func=_train_generator)
+
+
+def _add_train_encoders(what) -> None:
+    """``semgest train fgd-encoder`` and ``sc-encoder``."""
     for name, what_for, default in (
             ("fgd-encoder", "motion autoencoder of the FGD metric", None),
             ("sc-encoder", "contrastive gesture-text encoder of the Semantic Score", "library")):
@@ -475,6 +487,10 @@ def _add_training_commands(sub) -> None:
         enc.add_argument("--max-clips", type=int, help="use at most this many clips")
         enc.add_argument("--seed", type=int, help="random seed (default: the preset's)")
         enc.set_defaults(func=_train_encoder)
+
+
+def _add_train_retriever(what) -> None:
+    """``semgest train retriever``."""
     ret = what.add_parser("retriever", help="LoRA fine-tuning of the local LLM")
     ret.add_argument("--library", type=Path, help="library folder (default: shipped)")
     ret.add_argument("-o", "--output", type=Path, required=True, help="folder for the LoRA adapter")
@@ -485,6 +501,8 @@ def _add_training_commands(sub) -> None:
     ret.add_argument("--json", action="store_true", help="one JSON object on stdout")
     ret.set_defaults(func=_train_retriever)
 
+
+def _add_eval_commands(sub) -> None:
     evaluate = sub.add_parser("eval", help="evaluate a stage's model")
     what = evaluate.add_subparsers(dest="eval_command", metavar="MODEL", required=True)
     tok = what.add_parser("tokenizer", help="reconstruction, jitter, code usage")
@@ -501,6 +519,22 @@ def _add_training_commands(sub) -> None:
     gen.add_argument("--no-beat-align", action="store_true", help="skip BeatAlign")
     gen.add_argument("--seed", type=int, default=0, help="random seed of the sampling")
     gen.set_defaults(func=_eval_generator)
+    _add_eval_synth(what)
+    mot = what.add_parser("motion", help="how lifelike a motion is: speed, variety, "
+                          "gesture space, head, spine, twist; beside a reference")
+    mot.add_argument("motion", type=Path, help="the motion to measure (.bvh or SMPL-X .npz)")
+    mot.add_argument("--reference", type=Path, help="a real speaker's motion to compare with")
+    mot.add_argument("--audio", type=Path, help="the speech, for BeatAlign")
+    mot.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    mot.set_defaults(func=_eval_motion)
+    ret = what.add_parser("retriever", help="identifier validity, placement F1, density")
+    _add_backend_options(ret)
+    ret.add_argument("--split", default="test", help="which split to evaluate (default test)")
+    ret.set_defaults(func=_eval_retriever)
+
+
+def _add_eval_synth(what) -> None:
+    """``semgest eval synth``: the paper's Table 2."""
     syn = what.add_parser("synth", help="the paper's Table 2: FGD, SC, BeatAlign, diversity")
     syn.add_argument("--data", required=True,
                      help="a dataset with audio (beat2:, synthetic:, ...) or corpus[:test]")
@@ -523,18 +557,10 @@ def _add_training_commands(sub) -> None:
     _add_backend_choice(syn, default=None)
     syn.add_argument("--json", action="store_true", help="one JSON object on stdout")
     syn.set_defaults(func=_eval_synth)
-    mot = what.add_parser("motion", help="how lifelike a motion is: speed, variety, "
-                          "gesture space, head, spine, twist; beside a reference")
-    mot.add_argument("motion", type=Path, help="the motion to measure (.bvh or SMPL-X .npz)")
-    mot.add_argument("--reference", type=Path, help="a real speaker's motion to compare with")
-    mot.add_argument("--audio", type=Path, help="the speech, for BeatAlign")
-    mot.add_argument("--json", action="store_true", help="one JSON object on stdout")
-    mot.set_defaults(func=_eval_motion)
-    ret = what.add_parser("retriever", help="identifier validity, placement F1, density")
-    _add_backend_options(ret)
-    ret.add_argument("--split", default="test", help="which split to evaluate (default test)")
-    ret.set_defaults(func=_eval_retriever)
 
+
+def _add_retrieve_command(sub) -> None:
+    """``semgest retrieve``."""
     retrieve = sub.add_parser("retrieve", help="insert gesture identifiers into a transcript")
     retrieve.add_argument("text", help="the sentence(s) to annotate with gestures")
     _add_backend_options(retrieve)
@@ -542,21 +568,19 @@ def _add_training_commands(sub) -> None:
 
 
 def _synth_options(args: argparse.Namespace):
-    from semgest.pipeline import SynthOptions
+    from semgest.synth.options import SynthOptions
 
     return SynthOptions(semantic=not args.no_semantic, beat_snap=not args.no_beat_snap,
                         blend=not args.hard_replace, seed=args.seed, retriever=args.backend,
-                        density_bias=args.density, hand_shapes=not args.decoded_hands,
+                        density=args.density, hand_shapes=not args.decoded_hands,
                         library_arms=not args.decoded_arms, asr=not args.no_asr,
                         retriever_url=args.base_url,
                         retriever_model=args.model_name)
 
 
 def _synth(args: argparse.Namespace) -> int:
-    from semgest.pipeline import synth_command
+    from semgest.commands.synth import synth_command
 
-    if args.transcript is not None and args.text is not None:
-        raise SemgestError("give --transcript or --text, not both")
     if len(args.audio) > 1 or args.audio[0].is_dir():
         return _synth_many(args)
     print(synth_command(args.audio[0], args.output, transcript=args.transcript, text=args.text,
@@ -586,7 +610,7 @@ def _synth_many(args: argparse.Namespace) -> int:
 
 
 def _demo(args: argparse.Namespace) -> None:
-    from semgest.pipeline import demo_command
+    from semgest.commands.synth import demo_command
 
     print(demo_command(args.output, video=not args.no_video, viewer=not args.no_viewer,
                        seed=args.seed))
@@ -644,7 +668,8 @@ def _add_synthesis_commands(sub) -> None:
 
 
 def _edit(args: argparse.Namespace) -> None:
-    from semgest.edit.result import Edit, edit_command
+    from semgest.commands.edit import edit_command
+    from semgest.edit.result import Edit
 
     edits = [Edit("remove", index=k) for k in args.remove or []]
     if args.replace is not None:
@@ -771,6 +796,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_audio_commands(sub)
     _add_data_commands(sub)
     _add_training_commands(sub)
+    _add_eval_commands(sub)
+    _add_retrieve_command(sub)
     _add_serve_command(sub)
     _add_live_command(sub)
     return parser
@@ -803,7 +830,7 @@ def _add_serve_command(sub) -> None:
 
 
 def _live(args: argparse.Namespace) -> None:
-    from semgest.live import live_command
+    from semgest.commands.live import live_command
 
     text = live_command(text=args.text, lines=None if args.text is not None else sys.stdin,
                         fmt=args.format, bench=args.bench, as_json=args.json,

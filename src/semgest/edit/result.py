@@ -23,9 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
-from semgest.align import LEAD_FRACTION, Dropped, PlannedGesture, plan_merges
 from semgest.audio.transcript import Word, Words
 from semgest.errors import SemgestError
+from semgest.merge import LEAD_FRACTION, Dropped, PlannedGesture, plan_merges
+from semgest.synth.decode import merge_and_decode
+from semgest.synth.models import load_models
+from semgest.synth.options import SynthOptions, renamed_fields
+from semgest.synth.outputs import write_outputs
+from semgest.synth.run import SynthResult
 
 EDITS_KEY = "edits"
 
@@ -68,7 +73,7 @@ MAX_RESULT_JSON_BYTES = 200_000_000
 MAX_DURATION_S = 6 * 3600.0
 OPTION_RANGES = {"ramp_seconds": (0.0, 10.0), "search_seconds": (0.0, 10.0),
                  "smooth_seconds": (0.0, 1.0), "top_k": (1, 100_000),
-                 "temperature": (1e-3, 100.0), "density_bias": (-100.0, 100.0)}
+                 "temperature": (1e-3, 100.0), "density": (-100.0, 100.0)}
 
 
 def load_result(folder: str | Path) -> ResultFolder:
@@ -131,12 +136,10 @@ def _check_timeline(timeline: dict) -> None:
 
 
 def _check_options(options) -> None:
-    from semgest.pipeline import SynthOptions
-
     if not isinstance(options, dict):
         raise ValueError("'options': not an object")
     defaults = SynthOptions()
-    for key, value in options.items():
+    for key, value in renamed_fields(options).items():
         if key not in SynthOptions.__dataclass_fields__:
             continue
         default = getattr(defaults, key)
@@ -316,18 +319,11 @@ def _plan_one(placement, variant: int, result: ResultFolder, models, options: di
     return [None], dropped
 
 
-def edit_command(folder: str | Path, edits: list[Edit], *, model_dir=None, library=None,
-                 video: bool = True, viewer: bool = True, progress: bool = True) -> str:
-    """``semgest edit``: apply ``edits`` to a result folder and rewrite its outputs."""
-    from semgest.pipeline import (
-        SynthOptions,
-        SynthResult,
-        load_models,
-        merge_and_decode,
-        summary,
-        write_outputs,
-    )
-
+def edit_result(folder: str | Path, edits: list[Edit], *, model_dir=None, library=None,
+                video: bool = True, viewer: bool = True,
+                progress: bool = True) -> tuple[SynthResult, Path, dict[str, float]]:
+    """Apply ``edits`` to a result folder and rewrite its outputs: ``(the edited result, the
+    folder, seconds per step)``."""
     if not edits:
         raise SemgestError("nothing to do: give --replace, --remove or --add")
     t0 = time.perf_counter()
@@ -336,8 +332,7 @@ def edit_command(folder: str | Path, edits: list[Edit], *, model_dir=None, libra
     models = load_models(model_dir or (saved_models or None), library)
     loading = time.perf_counter() - t0
     t1 = time.perf_counter()
-    options = SynthOptions(**{k: v for k, v in result.timeline.get("options", {}).items()
-                              if k in SynthOptions.__dataclass_fields__})
+    options = SynthOptions.from_json(result.timeline.get("options", {}))
     gestures, custom, dropped = apply_edits(result, edits, models)
     motion, raw_motion, kept = merge_and_decode(models, result.tokens, gestures, dropped,
                                                 result.duration_s, options, custom=custom)
@@ -349,5 +344,4 @@ def edit_command(folder: str | Path, edits: list[Edit], *, model_dir=None, libra
     outputs = write_outputs(edited, result.folder, video=video, viewer=viewer,
                             progress=progress, extra={EDITS_KEY: history})
     timings = {"model_loading": loading, "merge_and_decode": edit_s, **outputs}
-    return "\n".join([f"edited: {'; '.join(e.describe() for e in edits)}",
-                      summary(edited, result.folder, timings)])
+    return edited, result.folder, timings

@@ -18,6 +18,9 @@ import numpy as np
 from semgest.live.engine import SEAM_FRAMES, FramesEvent, LiveSession, SpeechEvent
 from semgest.live.runner import live_events
 from semgest.motion.motion import Motion
+from semgest.synth.models import load_models, warm_up
+from semgest.synth.options import SynthOptions
+from semgest.synth.run import synthesize
 
 
 def collect(models, text, options, *, tts_engine: str = "auto") -> dict[str, Any]:
@@ -107,14 +110,13 @@ def bench(text: str, models=None, options=None, *, compare: bool = True,
     """``semgest live --bench``: first-frame latency, least lead over playback, real-time
     factor, peak memory, boundary jerk; with ``compare``, motion statistics of the stream
     against batch synthesis of the same speech."""
-    from semgest.pipeline import SynthOptions, load_models, warm_up
 
     loading = time.perf_counter()
     options = options or SynthOptions()
     if models is None:
         models = load_models()
         warm_up(models, options, retrieval=options.semantic)
-        _warm_tts(tts_engine)
+        warm_tts(tts_engine)
     loading = time.perf_counter() - loading
     run = collect(models, text, options, tts_engine=tts_engine)
     frames = run["frames"]
@@ -143,7 +145,7 @@ def bench(text: str, models=None, options=None, *, compare: bool = True,
     return out
 
 
-def _warm_tts(engine: str) -> None:
+def warm_tts(engine: str) -> None:
     """Load the voice and run the first analysis now: they count as loading."""
     from semgest.audio.tts import iter_speech
     from semgest.live.engine import warm_up_live
@@ -162,7 +164,6 @@ def compare_with_batch(models, speech: list[SpeechEvent], motion: Motion, option
 
     from semgest.audio.transcript import Words
     from semgest.eval.motion_stats import motion_statistics
-    from semgest.pipeline import synthesize
 
     with tempfile.TemporaryDirectory() as folder:
         wav = Path(folder) / "speech.wav"

@@ -49,12 +49,22 @@ def speech(seconds: float, folder: Path) -> tuple[Path, Path]:
     return tts_to_files(text, folder / "speech.wav")
 
 
+def synth_module(part: str):
+    """``semgest.synth.<part>``, or for a source tree from before that package (``--before``
+    on an older commit, ``PYTHONPATH`` of an old tree) the ``semgest.pipeline`` it came from."""
+    import importlib
+
+    try:
+        return importlib.import_module(f"semgest.synth.{part}")
+    except ModuleNotFoundError:
+        return importlib.import_module("semgest.pipeline")
+
+
 def timed_loading(model_dir, options) -> dict:
     """Load the models and the retriever ``options`` asks for, timing each part: wall
     seconds of ``load_models``, the retriever and its stages (``load_seconds``, or for an
     older tree without it, the same stages timed from outside), and the CPU seconds."""
-    from semgest.synth.models import load_models
-
+    load_models = synth_module("models").load_models
     stages = _stage_clocks()
     began, cpu = time.perf_counter(), time.process_time()
     models = load_models(model_dir)
@@ -72,10 +82,8 @@ def timed_loading(model_dir, options) -> dict:
 
 def _warm_up(models, options) -> float:
     """``semgest synth``'s one-time costs before synthesis."""
-    from semgest.synth.models import warm_up
-
     began = time.perf_counter()
-    warm_up(models, options)
+    synth_module("models").warm_up(models, options)
     return time.perf_counter() - began
 
 
@@ -110,7 +118,7 @@ def _stage_clocks() -> dict:
 def child_loading(model_dir) -> dict:
     """One loading in this (fresh) process, the import of the pipeline included."""
     began, cpu = time.perf_counter(), time.process_time()
-    from semgest.synth.options import SynthOptions
+    SynthOptions = synth_module("options").SynthOptions
 
     imported, imported_cpu = time.perf_counter() - began, time.process_time() - cpu
     timings = timed_loading(model_dir, SynthOptions())
@@ -181,9 +189,9 @@ def main() -> None:
         compare_loading(args)
         return
 
-    from semgest.synth.options import SynthOptions
-    from semgest.synth.outputs import write_outputs
-    from semgest.synth.run import synthesize
+    SynthOptions = synth_module("options").SynthOptions
+    write_outputs = synth_module("outputs").write_outputs
+    synthesize = synth_module("run").synthesize
 
     folder = Path(tempfile.mkdtemp(prefix="synth-speed-"))
     wav, words = speech(args.seconds, folder)

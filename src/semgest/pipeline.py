@@ -37,7 +37,7 @@ from semgest.align import (
     RAMP_SECONDS,
     Dropped,
     PlannedGesture,
-    keep_idle_arms,
+    decode_merged,
     merge_latents,
     place_strokes,
     plan_merges,
@@ -47,13 +47,11 @@ from semgest.align import (
 from semgest.audio.transcript import Words, split_sentences
 from semgest.errors import SemgestError
 from semgest.io_utils import staged_folder, write_text_atomic
-from semgest.motion.limits import spread_forearm_twist
-from semgest.motion.motion import Motion, smooth_motion
+from semgest.motion.smoothing import smooth_and_untwist
 
 PACKAGE_MODELS = Path(__file__).parent / "models" / "demo"
 SAMPLE_SPEECH = PACKAGE_MODELS / "sample" / "speech.flac"
 TIMELINE_FORMAT = "semgest.timeline.v1"
-POST_WINDOW_FRAMES = 4096  # frames smoothed at a time: bounds the temporaries of long motion
 MAX_SENTENCE_WORDS = 40  # the retriever's prompts stay short even without punctuation
 RETRIEVAL_BATCH = 16  # sentences the LLM reads at once
 
@@ -216,7 +214,6 @@ def _check_skeleton(tokenizer, library, tok_dir: Path) -> None:
 @dataclass
 class SynthResult:
     motion: Any  # semgest.motion.Motion
-    raw_motion: Any | None  # the rhythmic motion alone, when it was decoded
     tokens: Any  # the generator's rhythmic Tokens
     words: Words
     beats: np.ndarray
@@ -324,13 +321,13 @@ def synthesize(audio: str | Path, *, transcript: str | Path | None = None,
                 placements, words, beats, duration, stroke_s, beat_snap=options.beat_snap,
                 search_s=options.search_seconds,
                 hands_of=models.library.hands)
-        motion, raw_motion, planned = merge_and_decode(models, tokens, planned, dropped,
-                                                       duration, options, clock=clock)
+        motion, planned = merge_and_decode(models, tokens, planned, dropped, duration,
+                                           options, clock=clock)
     clock.timings["total"] = time.perf_counter() - clock.started
     notes = list(dict.fromkeys(str(w.message) for w in caught))  # plain sentences, once each
     for note in notes:
         warnings.warn(note, stacklevel=2)
-    return SynthResult(motion, raw_motion, tokens, words, beats, planned, dropped, duration,
+    return SynthResult(motion, tokens, words, beats, planned, dropped, duration,
                        audio, options, clock.timings, notes, models.describe())
 
 
@@ -421,7 +418,7 @@ def merge_and_decode(models: Models, tokens, planned: list[PlannedGesture],
                      dropped: list[Dropped], duration: float, options: SynthOptions, *,
                      custom: dict[str, dict[str, np.ndarray]] | None = None, clock=None):
     """Merge the planned gestures into the rhythmic ``tokens`` and decode: ``(motion,
-    raw_motion or None, the gestures kept)``. ``custom`` maps gesture ids that are not in
+    the gestures kept)``. ``custom`` maps gesture ids that are not in
     the library (a clip cut from a BVH file) to their stroke latents."""
     clock = clock or _Clock()
     with clock.stage("merge"):
@@ -430,56 +427,17 @@ def merge_and_decode(models: Models, tokens, planned: list[PlannedGesture],
         segments, planned = _segments(models, planned, dropped, len(tokens), custom or {})
         merged, weight = merge_latents(raw, segments, ramp=ramp, blend=options.blend)
     with clock.stage("decode"):
-        motion, raw_motion = _decode(models, tokens, merged, raw, segments, weight, duration)
+        tok = models.tokenizer
+        frames = min(tokens.num_frames, max(1, round(duration * tok.config.fps)))
+        motion = decode_merged(tok, merged, raw, segments, weight, frames, tokens.origin)
         if options.hand_shapes or options.library_arms:
             shapes = [_stroke_motion(models, s.gesture, custom or {}) for s in segments]
-            motion = restore_hand_shapes(motion, segments, shapes, weight,
-                                         models.tokenizer.config.downsample,
-                                         arms=options.library_arms,
-                                         fingers=options.hand_shapes)
-        motion = smooth_and_untwist(motion, options.smooth_seconds)
-    return motion, raw_motion, planned
-
-
-def smooth_and_untwist(motion, sigma_seconds: float, window: int = POST_WINDOW_FRAMES):
-    """``spread_forearm_twist(smooth_motion(motion, sigma_seconds))``, equal to it to the
-    bit, computed ``window`` frames at a time (with the smoothing kernel's reach of context
-    each side) so that its temporaries stay the size of one window for any length."""
-    n, sigma = motion.num_frames, sigma_seconds * motion.fps
-    reach = int(4.0 * sigma + 0.5) if sigma > 0 else 0
-    if sigma <= 0 or n <= window + 2 * reach:
-        return spread_forearm_twist(smooth_motion(motion, sigma_seconds))
-    rotations = np.empty_like(motion.rotations)
-    root = np.empty_like(motion.root_translation)
-    local = None if motion.local_translations is None else np.empty_like(
-        motion.local_translations)
-    for start, lo, hi, sign in _windows_with_hemisphere(motion.rotations, window, reach):
-        stop = min(n, start + window)
-        piece = smooth_motion(motion.slice(lo, hi), sigma_seconds)
-        # smooth_motion aligns every quaternion with the hemisphere of the frame before,
-        # from the piece's first frame on; the whole motion's alignment differs by ``sign``.
-        piece.rotations *= sign[None, :, None]
-        piece = spread_forearm_twist(piece).slice(start - lo, stop - lo)
-        rotations[start:stop], root[start:stop] = piece.rotations, piece.root_translation
-        if local is not None:
-            local[start:stop] = piece.local_translations
-    return Motion(motion.skeleton, motion.fps, root, rotations, local)
-
-
-def _windows_with_hemisphere(q: np.ndarray, window: int, reach: int):
-    """``(start, lo, hi, sign)`` per window of ``window`` frames read with ``reach`` frames
-    of context: ``sign [J]`` is +-1, the product of the hemisphere flips (a quaternion's dot
-    with the one before it below 0) from frame 0 to frame ``lo``, as smooth_motion counts
-    them over the whole motion."""
-    n = len(q)
-    sign, done = np.ones(q.shape[1]), 0
-    for start in range(0, n, window):
-        lo, hi = max(0, start - reach), min(n, start + window + reach)
-        if lo > done:  # flips between frames done..lo
-            dots = np.sum(q[done + 1:lo + 1] * q[done:lo], axis=-1)
-            sign *= np.prod(np.where(dots < 0, -1.0, 1.0), axis=0)
-            done = lo
-        yield start, lo, hi, sign.copy()
+            restore_hand_shapes(motion, segments, shapes, weight, tok.config.downsample,
+                                arms=options.library_arms, fingers=options.hand_shapes,
+                                in_place=True)
+        # in place: a long motion is never held twice
+        motion = smooth_and_untwist(motion, options.smooth_seconds, in_place=True)
+    return motion, planned
 
 
 def _segments(models: Models, planned: list[PlannedGesture], dropped: list[Dropped],
@@ -498,18 +456,6 @@ def _stroke_motion(models: Models, gesture: PlannedGesture, custom: dict):
     if gesture.gesture_id in custom:
         return None
     return models.token_library.stroke_motion(gesture.gesture_id, gesture.variant)
-
-
-def _decode(models: Models, tokens, merged, raw, segments, weight, duration: float):
-    tok = models.tokenizer
-    frames = min(tokens.num_frames, max(1, round(duration * tok.config.fps)))
-    if not any(s.gesture.hands in ("left", "right") for s in segments):
-        return tok.decode_latents(merged, frames, tokens.origin), None
-    # One-handed gestures keep the idle arm's rhythmic motion: decode both, one per core.
-    pending = in_background(tok.decode_latents, raw, frames, tokens.origin)
-    motion = tok.decode_latents(merged, frames, tokens.origin)
-    raw_motion = pending.result()
-    return keep_idle_arms(motion, raw_motion, segments, weight, tok.config.downsample), raw_motion
 
 
 # -- outputs -----------------------------------------------------------------------------------

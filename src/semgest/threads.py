@@ -8,6 +8,8 @@ small operations: on a shared 2-core machine extra threads mostly busy-wait on e
 from __future__ import annotations
 
 import os
+import queue
+import threading
 
 from semgest.errors import SemgestError
 
@@ -45,3 +47,51 @@ def ensure_threads() -> int:
     """For library entry points (model loading): :func:`set_threads` with the configured
     default, unless this process (the CLI, a batch worker) has already chosen a count."""
     return _chosen["threads"] if "threads" in _chosen else set_threads()
+
+
+class Prefetched:
+    """The items of ``iterable`` made in a daemon thread, at most ``depth`` ahead of the
+    reader: two producers and consumers share the cores while only a few items are alive.
+    Use as a context manager, so that a reader that stops early also stops the thread."""
+
+    _DONE = object()
+
+    def __init__(self, iterable, depth: int = 1) -> None:
+        self._queue: queue.Queue = queue.Queue(maxsize=depth)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._fill, args=(iter(iterable),), daemon=True)
+        self._thread.start()
+
+    def _fill(self, items) -> None:
+        try:
+            for item in items:
+                if not self._offer((True, item)):
+                    return
+        except BaseException as exc:  # handed to the reader
+            self._offer((False, exc))
+            return
+        self._offer((True, self._DONE))
+
+    def _offer(self, entry) -> bool:
+        while not self._stop.is_set():
+            try:
+                self._queue.put(entry, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    def __iter__(self):
+        while True:
+            ok, item = self._queue.get()
+            if not ok:
+                raise item
+            if item is self._DONE:
+                return
+            yield item
+
+    def __enter__(self) -> Prefetched:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()

@@ -10,7 +10,7 @@ from semgest.motion.bvh import bvh_pieces, format_bvh, load_bvh, save_bvh
 from semgest.motion.limits import spread_forearm_twist
 from semgest.motion.motion import Motion, smooth_motion
 from semgest.motion.skeletons import default_skeleton
-from semgest.pipeline import smooth_and_untwist
+from semgest.motion.smoothing import smooth_and_untwist
 
 
 def _random_motion(frames: int, seed: int = 0) -> Motion:
@@ -29,6 +29,17 @@ def test_windowed_smoothing_equals_whole(window):
     # random quaternions flip hemisphere often: the sign bookkeeping is exercised
     assert np.array_equal(windowed.rotations, whole.rotations)
     assert np.array_equal(windowed.root_translation, whole.root_translation)
+
+
+@pytest.mark.parametrize("window", [7, 64, 1000])
+def test_smoothing_in_place_equals_whole(window):
+    motion = _random_motion(300, seed=2)
+    whole = spread_forearm_twist(smooth_motion(motion, 0.033))
+    rotations = motion.rotations
+    out = smooth_and_untwist(motion, 0.033, window=window, in_place=True)
+    assert out.rotations is rotations  # written into the input's own array
+    assert np.array_equal(out.rotations, whole.rotations)
+    assert np.array_equal(out.root_translation, whole.root_translation)
 
 
 def test_windowed_smoothing_leaves_input_alone():
@@ -57,3 +68,33 @@ def test_bvh_of_no_frames_ends_with_its_header():
     motion = _random_motion(0)
     text = format_bvh(motion)
     assert text.endswith("Frame Time: 0.01666667\n")
+
+
+def test_decode_merged_equals_whole_decodes_with_idle_arms(model_dir):
+    from semgest.align import PlannedGesture, Segment, decode_merged, keep_idle_arms
+    from semgest.tokenizer import GestureTokenizer
+    from semgest.tokenizer.tokenizer import DECODE_WINDOW
+
+    tok = GestureTokenizer.from_pretrained(model_dir / "tokenizer")
+    steps, d = 2 * DECODE_WINDOW + 100, tok.config.downsample  # three decode windows
+    rng = np.random.default_rng(3)
+    raw = {p: rng.normal(size=(steps, tok.config.code_dim)).astype(np.float32)
+           for p in ("body", "hands")}
+    merged = {p: v + 0.5 for p, v in raw.items()}
+    weight = np.zeros(steps)
+    segments = []
+    for start, hands in ((10, "right"), (DECODE_WINDOW - 3, "left"), (900, "both")):
+        t = start / 15.0
+        g = PlannedGesture("0001", "X", 0, "w", t, t, t, t + 0.5, False, hands=hands)
+        segments.append(Segment(g, start, {p: v[start:start + 8] for p, v in merged.items()}))
+        weight[start:start + 8] = 1.0
+        weight[start - 2:start] = weight[start + 8:start + 10] = 0.5
+    frames = steps * d - 5
+    whole = keep_idle_arms(tok.decode_latents(merged, frames), tok.decode_latents(raw, frames),
+                           segments, weight, d)
+    windowed = decode_merged(tok, merged, raw, segments, weight, frames)
+    assert np.array_equal(windowed.rotations, whole.rotations)
+    assert np.array_equal(windowed.root_translation, whole.root_translation)
+    untouched = tok.decode_latents(merged, frames)
+    left = tok.skeleton.names.index("LeftElbow")
+    assert not np.array_equal(windowed.rotations[40:70, left], untouched.rotations[40:70, left])

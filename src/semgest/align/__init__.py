@@ -4,6 +4,7 @@ into the rhythmic motion."""
 from semgest.align.merge import (
     RAMP_SECONDS,
     Segment,
+    decode_merged,
     keep_idle_arms,
     merge_latents,
     place,
@@ -23,7 +24,7 @@ from semgest.align.when import (
 
 __all__ = [
     "BEAT_SEARCH_S", "LEAD_FRACTION", "RAMP_SECONDS", "Dropped", "PlannedGesture", "Segment",
-    "keep_idle_arms",
+    "decode_merged", "keep_idle_arms",
     "merge_latents", "merge_time", "place", "place_strokes", "plan_merges", "ramp_steps",
     "ramp_weights", "restore_hand_shapes",
 ]

@@ -31,6 +31,7 @@ import numpy as np
 from semgest.align.when import BEAT_SEARCH_S, LEAD_FRACTION, Dropped, PlannedGesture
 from semgest.errors import SemgestError
 from semgest.motion.motion import Motion
+from semgest.threads import Prefetched
 
 W_LOW, W_HIGH = 0.3, 0.7
 RAMP_SECONDS = 0.4  # each side; 6 steps at 15 tokens/s, 3 at the paper's 7.5
@@ -131,32 +132,79 @@ def frame_weights(weight: np.ndarray, downsample: int, n_frames: int) -> np.ndar
     return out
 
 
-def side_joints(motion: Motion, side: str) -> np.ndarray:
+def side_joints(skeleton, side: str) -> np.ndarray:
     """Indices of the arm and finger joints of ``side`` ("Left" or "Right")."""
-    return np.array([i for i, name in enumerate(motion.skeleton.names)
+    return np.array([i for i, name in enumerate(skeleton.names)
                      if name.startswith(side) and any(k in name for k in SIDE_JOINTS)],
                     dtype=np.int64)
+
+
+def idle_arm_blends(segments: list[Segment], weight: np.ndarray, downsample: int,
+                    n_frames: int, skeleton) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
+    """``(lo, hi, idle joints, frame weights [hi - lo])`` of each one-handed gesture: where
+    the idle arm's joints blend back to the rhythmic motion, in the segments' order."""
+    frame_w = frame_weights(weight, downsample, n_frames)
+    blends = []
+    for seg in segments:
+        if seg.gesture.hands not in ("left", "right"):
+            continue
+        idle = side_joints(skeleton, "Left" if seg.gesture.hands == "right" else "Right")
+        lo, hi = _frame_span(seg, weight, downsample, n_frames)
+        blends.append((lo, hi, idle, frame_w[lo:hi]))
+    return blends
+
+
+def apply_idle_arms(rotations: np.ndarray, first: int, raw: np.ndarray, blends) -> None:
+    """Blend ``raw``'s idle arms into ``rotations`` in place; both hold frames
+    ``first..first+len-1`` of the motion that ``blends`` (:func:`idle_arm_blends`) are for."""
+    last = first + len(rotations)
+    for lo, hi, idle, w in blends:
+        a, b = max(lo, first), min(hi, last)
+        if a < b:
+            here = slice(a - first, b - first)
+            rotations[here, idle] = _nlerp(rotations[here, idle], raw[here, idle],
+                                           w[a - lo:b - lo, None, None])
 
 
 def keep_idle_arms(merged: Motion, raw: Motion, segments: list[Segment], weight: np.ndarray,
                    downsample: int) -> Motion:
     """For one-handed gestures, the idle arm's joints from the rhythmic motion."""
-    frame_w = frame_weights(weight, downsample, len(merged.rotations))
     rotations = merged.rotations.copy()
-    for seg in segments:
-        if seg.gesture.hands not in ("left", "right"):
-            continue
-        idle = side_joints(merged, "Left" if seg.gesture.hands == "right" else "Right")
-        lo, hi = _frame_span(seg, weight, downsample, len(rotations))
-        w = frame_w[lo:hi, None, None]
-        rotations[lo:hi, idle] = _nlerp(rotations[lo:hi, idle], raw.rotations[lo:hi, idle], w)
+    blends = idle_arm_blends(segments, weight, downsample, len(rotations), merged.skeleton)
+    apply_idle_arms(rotations, 0, raw.rotations, blends)
     return Motion(merged.skeleton, merged.fps, merged.root_translation, rotations,
                   merged.local_translations)
 
 
+def decode_merged(tokenizer, merged: dict[str, np.ndarray], raw: dict[str, np.ndarray],
+                  segments: list[Segment], weight: np.ndarray, num_frames: int,
+                  origin=None) -> Motion:
+    """``keep_idle_arms(decode(merged), decode(raw))`` window by window: the rhythmic
+    latents are decoded only where an idle arm needs them, one window ahead in a second
+    thread, so that neither decode is ever held whole beside the other."""
+    frames = min(num_frames, len(merged["body"]) * tokenizer.config.downsample)
+    blends = idle_arm_blends(segments, weight, tokenizer.config.downsample, frames,
+                             tokenizer.skeleton)
+    if not blends:
+        return tokenizer.decode_latents(merged, num_frames, origin)
+    spans = [(lo, hi) for lo, hi, _, _ in blends]
+    with Prefetched(tokenizer.decode_rotations(raw, num_frames, spans)) as prefetched:
+        pending = iter(prefetched)
+
+        def adjust(first: int, rotations: np.ndarray) -> None:
+            last = first + len(rotations)
+            if any(lo < last and first < hi for lo, hi in spans):
+                raw_first, raw_rotations = next(pending)
+                if raw_first != first:
+                    raise SemgestError(f"decode windows out of step ({raw_first} != {first})")
+                apply_idle_arms(rotations, first, raw_rotations, blends)
+
+        return tokenizer.decode_latents(merged, num_frames, origin, adjust=adjust)
+
+
 def restore_hand_shapes(merged: Motion, segments: list[Segment], shapes: list[Motion | None],
                         weight: np.ndarray, downsample: int, arms: bool = False,
-                        fingers: bool = True) -> Motion:
+                        fingers: bool = True, *, in_place: bool = False) -> Motion:
     """The gesturing hands' finger rotations from each stroke's library clip (``shapes``,
     one per segment, frame for frame with its stroke; None to skip), with the merge's
     weights at frame rate and the clip's edge frames held in the ramps. The tokenizer's
@@ -167,10 +215,11 @@ def restore_hand_shapes(merged: Motion, segments: list[Segment], shapes: list[Mo
     hands go is the library's (two palms pressed beside the head stay two). Their weight is
     1 over the stroke and eases to 0 along a half cosine over ``ARM_EASE_S`` on each side
     (longer than the latent ramps: a hand raised above the head needs time to get there).
-    ``fingers=False`` leaves the decoded fingers (the arms alone, with ``arms``)."""
+    ``fingers=False`` leaves the decoded fingers (the arms alone, with ``arms``).
+    ``in_place`` changes ``merged``'s rotations rather than a copy of them."""
     n = len(merged.rotations)
     frame_w = frame_weights(weight, downsample, n)
-    rotations = merged.rotations.copy()
+    rotations = merged.rotations if in_place else merged.rotations.copy()
     ease = max(1, round(ARM_EASE_S * merged.fps))
     for seg, shape in zip(segments, shapes, strict=True):
         if shape is None:

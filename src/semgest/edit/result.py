@@ -339,11 +339,11 @@ def edit_command(folder: str | Path, edits: list[Edit], *, model_dir=None, libra
     options = SynthOptions(**{k: v for k, v in result.timeline.get("options", {}).items()
                               if k in SynthOptions.__dataclass_fields__})
     gestures, custom, dropped = apply_edits(result, edits, models)
-    motion, raw_motion, kept = merge_and_decode(models, result.tokens, gestures, dropped,
-                                                result.duration_s, options, custom=custom)
+    motion, kept = merge_and_decode(models, result.tokens, gestures, dropped,
+                                    result.duration_s, options, custom=custom)
     edit_s = time.perf_counter() - t1
     history = [*result.timeline.get(EDITS_KEY, []), *(e.describe() for e in edits)]
-    edited = SynthResult(motion, raw_motion, result.tokens, result.words, result.beats, kept,
+    edited = SynthResult(motion, result.tokens, result.words, result.beats, kept,
                          dropped, result.duration_s, result.speech, options,
                          {"edit": edit_s}, [], result.timeline.get("models", {}))
     outputs = write_outputs(edited, result.folder, video=video, viewer=viewer,

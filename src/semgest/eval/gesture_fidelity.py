@@ -55,9 +55,8 @@ def gesture_fidelity(models, tokens, gesture_ids: list[str], options=None) -> li
         batch = gesture_ids[start:start + per_pass]
         planned = [_planned(models.library, gid, FIRST_S + k * SPACING_S)
                    for k, gid in enumerate(batch)]
-        motion, raw, kept = merge_and_decode(models, tokens, planned, [], duration, options)
-        if raw is None:
-            raw = tok.decode(tokens)
+        motion, kept = merge_and_decode(models, tokens, planned, [], duration, options)
+        raw = tok.decode(tokens)
         (ours, ours_chest), (_, raw_chest) = _wrists(motion), _wrists(raw)
         for g in kept:
             frame = min(round(g.merge_time * tok.config.fps), motion.num_frames - 1)

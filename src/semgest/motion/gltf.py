@@ -9,6 +9,7 @@ skinned, animated GLBs, and resamples their animation onto a uniform frame grid.
 
 from __future__ import annotations
 
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -70,12 +71,28 @@ class _Blob:
         self.accessors.append(accessor)
         return len(self.accessors) - 1
 
-    def bytes(self) -> bytes:
-        return b"".join(self.parts)
 
 
 def glb_bytes(motion: Motion, *, character: bool = True) -> bytes:
     """``motion`` as one GLB: joint nodes, a skin, the skinned character, one animation."""
+    return b"".join(glb_pieces(motion, character=character))
+
+
+def glb_pieces(motion: Motion, *, character: bool = True) -> list[bytes]:
+    """:func:`glb_bytes` as the pieces that make it up, in order (the binary chunk's
+    arrays one by one), so that a long motion can be written without joining them."""
+    gltf, blob = _gltf(motion, character)
+    # The GLB container as pygltflib's save_to_bytes lays it out: a 12-byte header, the
+    # JSON chunk padded with spaces so that the binary data starts aligned, the BIN chunk.
+    text = gltf.gltf_to_json(separators=(",", ":"), indent=None).encode("utf-8")
+    text += b" " * (-(12 + len(text)) % gltf.required_alignment())
+    length = 12 + 2 * 8 + len(text) + blob.size
+    return [pygltflib.MAGIC, struct.pack("<III", pygltflib.GLTF_VERSION, length, len(text)),
+            pygltflib.JSON.encode("utf-8"), text, struct.pack("<I", blob.size),
+            pygltflib.BIN.encode("utf-8"), *blob.parts]
+
+
+def _gltf(motion: Motion, character: bool) -> tuple[pygltflib.GLTF2, _Blob]:
     _check_writable(motion)
     skel = motion.skeleton
     blob = _Blob()
@@ -107,20 +124,19 @@ def glb_bytes(motion: Motion, *, character: bool = True) -> bytes:
     gltf.accessors = blob.accessors
     gltf.bufferViews = blob.views
     gltf.buffers = [pygltflib.Buffer(byteLength=blob.size)]
-    gltf.set_binary_blob(blob.bytes())
-    return b"".join(gltf.save_to_bytes())
+    return gltf, blob
 
 
 def save_glb(motion: Motion, path: str | Path, *, character: bool = True) -> None:
     """Write ``motion`` as GLB, atomically: the file is complete or absent."""
     try:
-        data = glb_bytes(motion, character=character)
+        pieces = glb_pieces(motion, character=character)
     except MotionFormatError:
         raise
     except SemgestError as exc:
         raise MotionFormatError(exc.reason, path) from None
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(data)
+    with atomic_path(path) as tmp, tmp.open("wb") as out:
+        out.writelines(pieces)
 
 
 def _check_writable(motion: Motion) -> None:
@@ -182,8 +198,8 @@ def _animation(motion: Motion, blob: _Blob) -> pygltflib.Animation:
             target=pygltflib.AnimationChannelTarget(node=node, path=path)))
 
     animate(0, "translation", motion.root_translation / CM_PER_M, "VEC3")
-    for j, quats in enumerate(_continuous_unit_quaternions(motion.rotations).swapaxes(0, 1)):
-        animate(j, "rotation", quats, "VEC4")
+    for j in range(motion.rotations.shape[1]):  # joint by joint: no float64 copy of all
+        animate(j, "rotation", _continuous_unit_quaternions(motion.rotations[:, j]), "VEC4")
     if motion.local_translations is not None:
         moved = np.abs(motion.local_translations - motion.skeleton.offsets).max(axis=0)
         for j in np.flatnonzero(moved.max(axis=1) > 1e-9):

@@ -21,6 +21,7 @@ import base64
 import json
 import math
 import re
+import secrets
 import shutil
 import subprocess
 import tempfile
@@ -32,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from semgest.errors import SemgestError
-from semgest.motion.gltf import glb_bytes
+from semgest.motion.gltf import glb_pieces
 from semgest.motion.motion import Motion
 from semgest.render.output import output_file
 from semgest.render.style import DEFAULT_STYLE, Style
@@ -75,11 +76,17 @@ def write_viewer(
     path = Path(path)
     if path.is_dir():  # checked before the work; output_file checks the rest
         raise SemgestError("is a folder, expected a file name", path)
-    data = viewer_data(motion, audio=audio, timeline=timeline, title=title, fps=fps,
-                       compress_audio=compress_audio, style=style)
-    html = render_html(data, title)
-    with output_file(path) as tmp:
-        tmp.write_text(html, encoding="utf-8", newline="")
+    data, glb = _data_and_glb(motion, audio=audio, timeline=timeline, title=title, fps=fps,
+                              compress_audio=compress_audio, style=style)
+    # The GLB's base64 is streamed into the page where a marker stands, so that a long
+    # motion is never held as bytes, base64 and HTML at once.
+    marker = f"glb-{secrets.token_hex(16)}"
+    data["motion"]["glb"] = marker
+    head, tail = render_html(data, title).split(marker, 1)
+    with output_file(path) as tmp, tmp.open("w", encoding="utf-8", newline="") as out:
+        out.write(head)
+        out.writelines(_base64_pieces(glb))
+        out.write(tail)
     return path
 
 
@@ -88,13 +95,22 @@ def viewer_data(motion: Motion, *, audio: AudioInput = None,
                 fps: float = DEFAULT_FPS, compress_audio: bool = True,
                 style: Style = DEFAULT_STYLE) -> dict[str, Any]:
     """The JSON-able dict the page reads (see the module docstring)."""
+    data, glb = _data_and_glb(motion, audio=audio, timeline=timeline, title=title, fps=fps,
+                              compress_audio=compress_audio, style=style)
+    data["motion"]["glb"] = base64.b64encode(b"".join(glb)).decode("ascii")
+    return data
+
+
+def _data_and_glb(motion: Motion, *, audio: AudioInput, timeline, title: str, fps: float,
+                  compress_audio: bool, style: Style) -> tuple[dict[str, Any], list[bytes]]:
+    """:func:`viewer_data` without the GLB (an empty string), and the GLB's pieces."""
     if motion.num_frames == 0:
         raise SemgestError("the motion has no frames to show")
     if not (fps > 0 and math.isfinite(fps)):
         raise SemgestError(f"viewer frame rate must be positive, got {fps}")
     timeline_data = normalise_timeline(_read_timeline(timeline))
     with _AudioJob(audio, compress_audio) as job:  # ffmpeg runs while the GLB is built
-        motion_data = _motion_data(motion, fps)
+        motion_data, glb = _motion_data(motion, fps)
         audio_data = job.result()
     return {
         "format": DATA_FORMAT,
@@ -103,7 +119,7 @@ def viewer_data(motion: Motion, *, audio: AudioInput = None,
         "timeline": timeline_data,
         "audio": audio_data,
         "style": _style_data(style),
-    }
+    }, glb
 
 
 def render_html(data: dict[str, Any], title: str) -> str:
@@ -131,7 +147,8 @@ def three_bundle() -> str:
 
 
 # -- motion -------------------------------------------------------------------------------
-def _motion_data(motion: Motion, fps: float) -> dict[str, Any]:
+def _motion_data(motion: Motion, fps: float) -> tuple[dict[str, Any], list[bytes]]:
+    """The page's motion entry (its ``glb`` left empty) and the GLB's pieces."""
     shown = _at_most(motion, fps)
     if not (np.all(np.isfinite(shown.rotations)) and np.all(np.isfinite(shown.root_translation))):
         raise SemgestError("the motion has non-finite rotations or positions; cannot show it")
@@ -142,8 +159,20 @@ def _motion_data(motion: Motion, fps: float) -> dict[str, Any]:
         "duration_s": float(max(shown.num_frames - 1, 0) / shown.fps),
         "num_joints": len(motion.skeleton),
         "names": list(motion.skeleton.names),
-        "glb": base64.b64encode(glb_bytes(shown)).decode("ascii"),
-    }
+        "glb": "",
+    }, glb_pieces(shown)
+
+
+def _base64_pieces(pieces: list[bytes]):
+    """The base64 text of ``b"".join(pieces)``, piece by piece (cut at multiples of 3
+    bytes, where base64 needs no padding)."""
+    rest = b""
+    for piece in pieces:
+        data = rest + piece
+        cut = len(data) - len(data) % 3
+        yield base64.b64encode(data[:cut]).decode("ascii")
+        rest = data[cut:]
+    yield base64.b64encode(rest).decode("ascii")
 
 
 def _at_most(motion: Motion, fps: float) -> Motion:

@@ -228,36 +228,65 @@ class GestureTokenizer:
 
     @torch.no_grad()
     def decode_latents(self, latents: dict[str, np.ndarray], num_frames: int | None = None,
-                       origin: RootOrigin | None = None) -> Motion:
+                       origin: RootOrigin | None = None, *, adjust=None) -> Motion:
         """Motion from (possibly blended) latents ``[L, C]`` per part, at the model's fps.
 
         Decoded window by window (see :meth:`_windows`), each window turned into rotations
         before the next, so the float64 features and rotation matrices of only one window
         are alive at a time; the root path, which integrates over the whole motion, comes
-        from its own few columns at the end."""
-        lengths = {p: len(latents[p]) for p in PARTS}
-        if lengths["body"] != lengths["hands"] or lengths["body"] == 0:
-            raise SemgestError(f"body and hand latents need equal, non-zero lengths: {lengths}")
-        d, n = self.config.downsample, lengths["body"]
-        frames = min(n * d, num_frames) if num_frames else n * d
-        z = {p: torch.as_tensor(np.asarray(latents[p]), dtype=torch.float32) for p in PARTS}
+        from its own few columns at the end. ``adjust(first, rotations)``, if given, may
+        change each window's rotations ``[n, J, 4]`` (frames ``first..first+n-1``) in place
+        before they are stored, the root joint's excepted (it is rebuilt from the path)."""
+        frames = self._frames(latents, num_frames)
         rotations = np.empty((frames, len(self.skeleton), 4))
         root_columns = np.empty((frames, ROOT_DIMS + JOINT_DIMS))  # + the root joint's 6D
-        for start, stop, lo, hi in self._windows(n):
-            first, last = start * d, min(frames, stop * d)
-            if first >= last:
-                break
-            block = np.zeros((last - first, len(self.stats.mean)))
-            for p in PARTS:
-                out = self.model.part(p).decoder(z[p][None, lo:hi])[0].numpy()
-                block[:, self.layouts[p].columns] = out[(start - lo) * d:][: last - first]
-            block = self.stats.denormalize(block)
-            rotations[first:last] = features_to_motion(block, self.skeleton,
-                                                       self.config.fps).rotations
+        for first, last, block in self._decoded_blocks(latents, frames):
+            window = features_to_motion(block, self.skeleton, self.config.fps).rotations
+            if adjust is not None:
+                adjust(first, window)
+            rotations[first:last] = window
             root_columns[first:last] = block[:, : ROOT_DIMS + JOINT_DIMS]
         root = features_to_motion(root_columns, self._root_skeleton, self.config.fps, origin)
         rotations[:, 0] = root.rotations[:, 0]
         return Motion(self.skeleton, self.config.fps, root.root_translation, rotations)
+
+    @torch.no_grad()
+    def decode_rotations(self, latents: dict[str, np.ndarray], num_frames: int | None,
+                         spans: list[tuple[int, int]]):
+        """``(first, rotations [n, J, 4])`` of each decode window that overlaps one of the
+        frame ``spans`` ``[lo, hi)``, in order: equal to :meth:`decode_latents`'s rotations of
+        those frames, the root joint's excepted. Only those windows are decoded."""
+        frames = self._frames(latents, num_frames)
+
+        def wanted(first: int, last: int) -> bool:
+            return any(lo < last and first < hi for lo, hi in spans)
+
+        for first, _, block in self._decoded_blocks(latents, frames, wanted):
+            yield first, features_to_motion(block, self.skeleton, self.config.fps).rotations
+
+    def _frames(self, latents: dict[str, np.ndarray], num_frames: int | None) -> int:
+        lengths = {p: len(latents[p]) for p in PARTS}
+        if lengths["body"] != lengths["hands"] or lengths["body"] == 0:
+            raise SemgestError(f"body and hand latents need equal, non-zero lengths: {lengths}")
+        n = lengths["body"] * self.config.downsample
+        return min(n, num_frames) if num_frames else n
+
+    def _decoded_blocks(self, latents: dict[str, np.ndarray], frames: int, wanted=None):
+        """``(first, last, denormalised float64 features [last - first, F])`` per decode
+        window (those that ``wanted(first, last)`` accepts), frames ``first..last-1``."""
+        d, n = self.config.downsample, len(latents["body"])
+        z = {p: torch.as_tensor(np.asarray(latents[p]), dtype=torch.float32) for p in PARTS}
+        for start, stop, lo, hi in self._windows(n):
+            first, last = start * d, min(frames, stop * d)
+            if first >= last:
+                break
+            if wanted is not None and not wanted(first, last):
+                continue
+            block = np.zeros((last - first, len(self.stats.mean)))
+            for p in PARTS:
+                out = self.model.part(p).decoder(z[p][None, lo:hi])[0].numpy()
+                block[:, self.layouts[p].columns] = out[(start - lo) * d:][: last - first]
+            yield first, last, self.stats.denormalize(block)
 
     @staticmethod
     def _windows(n: int) -> list[tuple[int, int, int, int]]:

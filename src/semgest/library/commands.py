@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from semgest.errors import SemgestError, printable
+from semgest.io_utils import staged_folder
 from semgest.library.authoring import phase_seconds
 from semgest.library.inventory import Clip, save_inventory
 from semgest.library.library import Library, load_library
@@ -109,15 +110,23 @@ def build_library(source: str | Path, out_dir: str | Path) -> Path:
     from semgest.motion.bvh import save_bvh
 
     library = load_library(source)
-    out = Path(out_dir)
-    if out.resolve() == library.folder.resolve():
+    out = Path(out_dir).resolve()
+    if out == library.folder.resolve():
         raise SemgestError("the output folder must differ from the source library", out)
-    (out / "clips").mkdir(parents=True, exist_ok=True)
+    if out.is_dir() and any(out.iterdir()) and not (out / "inventory.yaml").is_file():
+        raise SemgestError("the folder exists and is not a library: give a new folder (it is "
+                           "replaced whole)", out)
     inventory = library.inventory.model_copy(deep=True)
-    for gesture in inventory.gestures:
-        for k, clip in enumerate(gesture.clips):
-            gesture.clips[k] = _built_clip(library, gesture.id, k, clip, out, save_bvh)
-    return save_inventory(inventory, out / "inventory.yaml")
+    # Built in a staging folder that replaces ``out`` whole at the end: an interrupt or a
+    # failure leaves the previous library as it was.
+    with staged_folder(out) as staging:
+        (staging / "clips").mkdir()
+        for gesture in inventory.gestures:
+            for k, clip in enumerate(gesture.clips):
+                gesture.clips[k] = _built_clip(library, gesture.id, k, clip, staging,
+                                               save_bvh)
+        save_inventory(inventory, staging / "inventory.yaml")
+    return out / "inventory.yaml"
 
 
 def _built_clip(library: Library, gesture_id: str, index: int, clip: Clip, out: Path,

@@ -5,7 +5,10 @@
 Each command runs in a child process (``python -m semgest``) on inputs made here (a long
 BVH, tiny training clips, the packaged library) with its own temporary folder; once it is
 busy it gets SIGINT. A row passes when it stopped within 2 s, exited with 130, left no
-output, no staging or ``.part`` file beside it and nothing in its temporary folder.
+output, no staging or ``.part`` file beside it and nothing in its temporary folder but
+the caches that libraries make there on import (:data:`THIRD_PARTY`). Training and the
+synthetic corpus keep what they completed (checkpoints, whole clips: a rerun resumes);
+the server stops as servers do, with exit status 0.
 """
 
 from __future__ import annotations
@@ -28,6 +31,9 @@ from semgest.motion import Motion, save_bvh  # noqa: E402
 from semgest.motion.skeletons import default_skeleton  # noqa: E402
 
 LIMIT_S = 2.0
+# made in $TMPDIR by libraries, interrupted or not: onnxruntime's session id (on import),
+# torch's compile cache
+THIRD_PARTY = (".ses", "torchinductor_")
 
 
 def long_bvh(path: Path, minutes: float) -> Path:
@@ -74,13 +80,13 @@ def cases(root: Path) -> dict[str, dict]:
                         "wait_s": 6},
         "eval synth": {"args": ["eval", "synth", "--data", "corpus:test", "--max-items", "4",
                                 "--runs", "10", "--backend", "embedding", "-o",
-                                str(out / "eval")], "wait_s": 15},
+                                str(out / "eval")], "wait_s": 15, "keeps": ["eval"]},
         "library build": {"args": ["library", "build", str(library), "-o", str(out / "lib")],
                           "wait_s": 6},
         "data synthetic": {"args": ["data", "synthetic", "-o", str(out / "corpus"),
-                                    "--max-clips", "200"], "wait_s": 10},
+                                    "--max-clips", "200"], "wait_s": 10, "keeps": ["corpus"]},
         "serve": {"args": ["serve", "--port", str(port), "--results", str(out / "results")],
-                  "ready": listening(port), "wait_s": 0.5, "keeps": ["results"]},
+                  "ready": listening(port), "wait_s": 0.5, "keeps": ["results"], "exit": 0},
     }
 
 
@@ -99,8 +105,10 @@ def main() -> None:
             out.mkdir(exist_ok=True)
             got = interrupt(case["args"], wait_s=case["wait_s"], ready=case.get("ready"),
                             watch=[out], tmp=root / "tmp" / name.replace(" ", "-"))
-            left = [p for p in got.leftovers if not _kept(Path(p), out, case.get("keeps", []))]
-            ok = got.busy and got.stop_s <= LIMIT_S and got.returncode == 130 and not left
+            left = [p for p in got.leftovers if not _kept(Path(p), out, case.get("keeps", []))
+                    and not any(part.startswith(THIRD_PARTY) for part in Path(p).parts)]
+            ok = (got.busy and got.stop_s <= LIMIT_S and got.returncode == case.get("exit", 130)
+                  and not left)
             rows.append({"command": name, "stop_s": round(got.stop_s, 2),
                          "returncode": got.returncode, "busy": got.busy, "leftovers": left,
                          "ok": ok})

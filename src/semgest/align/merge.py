@@ -30,6 +30,7 @@ import numpy as np
 
 from semgest.align.when import BEAT_SEARCH_S, LEAD_FRACTION, Dropped, PlannedGesture
 from semgest.errors import SemgestError
+from semgest.memory import release_freed_memory
 from semgest.motion.motion import Motion
 from semgest.threads import Prefetched
 
@@ -182,6 +183,9 @@ def decode_merged(tokenizer, merged: dict[str, np.ndarray], raw: dict[str, np.nd
     """``keep_idle_arms(decode(merged), decode(raw))`` window by window: the rhythmic
     latents are decoded only where an idle arm needs them, one window ahead in a second
     thread, so that neither decode is ever held whole beside the other."""
+    # The motion is the run's largest allocation: first give back what the earlier stages
+    # freed (audio features, generation, the retriever's batches), so it does not add to it.
+    release_freed_memory()
     frames = min(num_frames, len(merged["body"]) * tokenizer.config.downsample)
     blends = idle_arm_blends(segments, weight, tokenizer.config.downsample, frames,
                              tokenizer.skeleton)

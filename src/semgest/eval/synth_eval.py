@@ -49,6 +49,7 @@ from semgest.eval.metrics import beat_align, kinematic_stats, l1_diversity
 from semgest.eval.motion_stats import motion_statistics
 from semgest.eval.report import SYSTEM_LABELS as SYSTEM_LABELS
 from semgest.eval.report import write_report
+from semgest.io_utils import write_text_atomic
 from semgest.motion.motion import Motion
 
 MIN_SEGMENT_S = 0.5
@@ -418,6 +419,5 @@ def evaluate_synth(data: str | None = None, *, runs: int = 10, seed: int = 0,
             examples = {"ground_truth": items[0].motion, **examples}
         result["report"] = str(write_report(result, out_dir, example_item=items[0],
                                             example_motions=examples))
-        (Path(out_dir) / "results.json").write_text(json.dumps(result, indent=1) + "\n",
-                                                    encoding="utf-8")
+        write_text_atomic(Path(out_dir) / "results.json", json.dumps(result, indent=1) + "\n")
     return result

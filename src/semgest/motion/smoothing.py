@@ -11,7 +11,7 @@ import numpy as np
 from semgest.motion.limits import spread_forearm_twist
 from semgest.motion.motion import Motion, smooth_motion
 
-POST_WINDOW_FRAMES = 4096  # frames smoothed at a time
+POST_WINDOW_FRAMES = 1024  # frames smoothed at a time: its temporaries are a few MB
 
 
 def smooth_and_untwist(motion: Motion, sigma_seconds: float, window: int = POST_WINDOW_FRAMES,

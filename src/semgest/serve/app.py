@@ -20,6 +20,8 @@ import functools
 import importlib.resources
 import ipaddress
 import logging
+import os
+import sys
 from collections.abc import AsyncIterator, Callable, Iterable
 from pathlib import Path
 from typing import Any
@@ -61,6 +63,9 @@ TRANSCRIPT_SUFFIXES = {".txt": ".txt", ".json": ".json", ".textgrid": ".TextGrid
                        ".srt": ".srt", ".vtt": ".vtt"}
 FORM_FIELDS = {"audio", "transcript", "text"}
 CHUNK = 1 << 16
+# Ctrl-C waits this long for the running job (a synthesis or the model loading can take
+# minutes): then the process ends, the job with it, its result never half-written.
+STOP_WAIT_S = 1.0
 
 
 class BodyLimit:
@@ -117,7 +122,7 @@ def create_app(synthesizer_factory: SynthesizerFactory, results_dir: str | Path,
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         jobs.start()
         yield
-        jobs.stop()
+        jobs.stop(timeout=STOP_WAIT_S)
 
     app = FastAPI(title="semgest", version=semgest.__version__, lifespan=lifespan,
                   docs_url="/api/docs", redoc_url=None, openapi_url="/api/openapi.json",
@@ -420,3 +425,9 @@ def run(host: str = "127.0.0.1", port: int = 8000, results_dir: str | Path = "se
     print(f"semgest: serving http://{host}:{port}/ (results in {Path(results_dir).resolve()})",
           flush=True)
     uvicorn.run(app, host=host, port=port, log_level=log_level)
+    # Stopped (Ctrl-C). The worker thread may still be loading the models or synthesising,
+    # in native code that the interpreter's exit would wait for: end the process now (its
+    # outputs are written atomically, so nothing is left half-written).
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from semgest.errors import SemgestError
+from semgest.io_utils import recover_folder
 
 log = logging.getLogger("semgest.serve")
 
@@ -124,11 +125,17 @@ class JobQueue:
     # -- the worker ------------------------------------------------------------------------
     def start(self) -> None:
         self.results_dir.mkdir(parents=True, exist_ok=True)
+        for folder in self.results_dir.iterdir():  # what a job cut off at the last stop left
+            if folder.is_dir():
+                recover_folder(folder / "result")
         self._thread = threading.Thread(target=self._work, name="semgest-worker", daemon=True)
         self._thread.start()
 
     def stop(self, timeout: float = 10.0) -> None:
-        """Finish the running job (if any) and end the worker; queued jobs are left."""
+        """End the worker once it has finished the running job (if any), waiting at most
+        ``timeout`` seconds; queued jobs are left. A job still running then ends with the
+        process (the worker is a daemon thread), and the staging folder it leaves is
+        removed at the next :meth:`start`."""
         self._stopping.set()
         self._inbox.put(None)
         if self._thread is not None:

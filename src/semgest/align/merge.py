@@ -196,6 +196,7 @@ def decode_merged(tokenizer, merged: dict[str, np.ndarray], raw: dict[str, np.nd
         pending = iter(prefetched)
 
         def adjust(first: int, rotations: np.ndarray) -> None:
+            release_freed_memory()  # the last window's temporaries, in both threads
             last = first + len(rotations)
             if any(lo < last and first < hi for lo, hi in spans):
                 raw_first, raw_rotations = next(pending)

@@ -9,7 +9,9 @@ skinned, animated GLBs, and resamples their animation onto a uniform frame grid.
 
 from __future__ import annotations
 
+import itertools
 import struct
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -43,10 +45,12 @@ _DTYPES = {
 
 # == writing ================================================================================
 class _Blob:
-    """The binary chunk and its buffer views and accessors, one view per accessor."""
+    """The binary chunk and its buffer views and accessors, one view per accessor. The
+    bytes go to an unnamed temporary file as each array is added (a long animation is
+    never held whole in memory; the file disappears with the process, however it ends)."""
 
     def __init__(self) -> None:
-        self.parts: list[bytes] = []
+        self.file = tempfile.TemporaryFile()  # noqa: SIM115 - closed by chunks(), or GC
         self.size = 0
         self.views: list[pygltflib.BufferView] = []
         self.accessors: list[pygltflib.Accessor] = []
@@ -60,8 +64,8 @@ class _Blob:
         data = array.astype(array.dtype.newbyteorder("<"), copy=False).tobytes()
         self.views.append(pygltflib.BufferView(buffer=0, byteOffset=self.size,
                                                byteLength=len(data), target=target))
-        self.parts.append(data + b"\0" * (-len(data) % 4))
-        self.size += len(self.parts[-1])
+        self.file.write(data + b"\0" * (-len(data) % 4))
+        self.size += len(data) + (-len(data) % 4)
         rows = array.reshape(len(array), -1)
         accessor = pygltflib.Accessor(bufferView=len(self.views) - 1, componentType=component,
                                       count=len(array), type=kind)
@@ -71,6 +75,13 @@ class _Blob:
         self.accessors.append(accessor)
         return len(self.accessors) - 1
 
+    def chunks(self, size: int = 3 << 20):
+        """The bytes written, ``size`` at a time; closes the file at the end."""
+        with self.file:
+            self.file.seek(0)
+            while chunk := self.file.read(size):
+                yield chunk
+
 
 
 def glb_bytes(motion: Motion, *, character: bool = True) -> bytes:
@@ -78,18 +89,20 @@ def glb_bytes(motion: Motion, *, character: bool = True) -> bytes:
     return b"".join(glb_pieces(motion, character=character))
 
 
-def glb_pieces(motion: Motion, *, character: bool = True) -> list[bytes]:
-    """:func:`glb_bytes` as the pieces that make it up, in order (the binary chunk's
-    arrays one by one), so that a long motion can be written without joining them."""
+def glb_pieces(motion: Motion, *, character: bool = True):
+    """:func:`glb_bytes` as the pieces that make it up, in order (the binary chunk a few
+    MB at a time), so that a long motion can be written without holding it whole. All
+    checks run before the first piece comes."""
     gltf, blob = _gltf(motion, character)
     # The GLB container as pygltflib's save_to_bytes lays it out: a 12-byte header, the
     # JSON chunk padded with spaces so that the binary data starts aligned, the BIN chunk.
     text = gltf.gltf_to_json(separators=(",", ":"), indent=None).encode("utf-8")
     text += b" " * (-(12 + len(text)) % gltf.required_alignment())
     length = 12 + 2 * 8 + len(text) + blob.size
-    return [pygltflib.MAGIC, struct.pack("<III", pygltflib.GLTF_VERSION, length, len(text)),
+    head = [pygltflib.MAGIC, struct.pack("<III", pygltflib.GLTF_VERSION, length, len(text)),
             pygltflib.JSON.encode("utf-8"), text, struct.pack("<I", blob.size),
-            pygltflib.BIN.encode("utf-8"), *blob.parts]
+            pygltflib.BIN.encode("utf-8")]
+    return itertools.chain(head, blob.chunks())
 
 
 def _gltf(motion: Motion, character: bool) -> tuple[pygltflib.GLTF2, _Blob]:

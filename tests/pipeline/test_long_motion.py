@@ -72,6 +72,7 @@ def test_bvh_of_no_frames_ends_with_its_header():
 
 def test_decode_merged_equals_whole_decodes_with_idle_arms(model_dir):
     from semgest.align import PlannedGesture, Segment, decode_merged, keep_idle_arms
+    from semgest.pipeline import in_background
     from semgest.tokenizer import GestureTokenizer
     from semgest.tokenizer.tokenizer import DECODE_WINDOW
 
@@ -90,8 +91,10 @@ def test_decode_merged_equals_whole_decodes_with_idle_arms(model_dir):
         weight[start:start + 8] = 1.0
         weight[start - 2:start] = weight[start + 8:start + 10] = 0.5
     frames = steps * d - 5
-    whole = keep_idle_arms(tok.decode_latents(merged, frames), tok.decode_latents(raw, frames),
-                           segments, weight, d)
+    # the rhythmic decode in a second thread, as the windowed one runs it: torch's thread
+    # count is per thread (OpenMP), and with it the last bits of a matrix product
+    raw_motion = in_background(tok.decode_latents, raw, frames).result()
+    whole = keep_idle_arms(tok.decode_latents(merged, frames), raw_motion, segments, weight, d)
     windowed = decode_merged(tok, merged, raw, segments, weight, frames)
     assert np.array_equal(windowed.rotations, whole.rotations)
     assert np.array_equal(windowed.root_translation, whole.root_translation)

@@ -77,6 +77,7 @@ class TokenLibrary:
         self.cache_dir = Path(cache_dir) if cache_dir else default_cache_dir()
         self.fingerprint = tokenizer_fingerprint(tokenizer)
         self._memory: dict[tuple[str, int], StrokeTokens] = {}
+        self._strokes: dict[tuple[str, int], Motion] = {}
 
     def tokens(self, gesture_id: str, variant: int | str = 0) -> StrokeTokens:
         gesture = self.library.get(gesture_id)
@@ -90,12 +91,20 @@ class TokenLibrary:
 
     def stroke_motion(self, gesture_id: str, variant: int | str = 0) -> Motion:
         """The clip itself over its stroke window, at the tokenizer's frame rate: the
-        frames its stroke tokens stand for."""
+        frames its stroke tokens stand for. Made once per clip and shared (read-only), so
+        that a long speech's hundreds of gestures do not each hold a copy of their clip."""
         entry = self.tokens(gesture_id, variant)
-        motion = self.library.motion(gesture_id, entry.variant)
-        fps = self.tokenizer.config.fps
-        motion = motion if motion.fps == fps else motion.resample(fps)
-        return _crop(motion, entry.window)
+        key = (entry.gesture_id, entry.variant)
+        if key not in self._strokes:
+            motion = self.library.motion(gesture_id, entry.variant)
+            fps = self.tokenizer.config.fps
+            motion = motion if motion.fps == fps else motion.resample(fps)
+            stroke = _crop(motion, entry.window).copy()  # not a view of the whole clip
+            for array in (stroke.rotations, stroke.root_translation, stroke.local_translations):
+                if array is not None:
+                    array.flags.writeable = False
+            self._strokes[key] = stroke
+        return self._strokes[key]
 
     def all_tokens(self, progress: bool = False) -> list[StrokeTokens]:
         """Every clip of every gesture (encodes and caches what is missing)."""

@@ -156,12 +156,14 @@ def _check_writable(motion: Motion) -> None:
     skel = motion.skeleton
     if motion.num_frames == 0:
         raise SemgestError("motion has no frames, nothing to write")
-    arrays = [motion.rotations, motion.root_translation, skel.offsets, *skel.end_sites.values()]
+    # joint by joint: no temporary the size of a long motion's rotations
+    arrays = [*motion.rotations.swapaxes(0, 1), motion.root_translation, skel.offsets,
+              *skel.end_sites.values()]
     if motion.local_translations is not None:
-        arrays.append(motion.local_translations)
+        arrays += list(motion.local_translations.swapaxes(0, 1))
     if not all(np.isfinite(a).all() for a in arrays):
         raise SemgestError("motion has NaN or inf values, refusing to write")
-    if np.any(np.linalg.norm(motion.rotations, axis=-1) < 1e-8):
+    if any(np.any(np.linalg.norm(q, axis=-1) < 1e-8) for q in motion.rotations.swapaxes(0, 1)):
         raise SemgestError("motion has zero-length rotation quaternions")
 
 

@@ -37,3 +37,34 @@ def test_ensure_threads_keeps_a_count_already_chosen(monkeypatch):
         assert ensure_threads() == 2 and torch.get_num_threads() == 2
     finally:
         torch.set_num_threads(before)
+
+
+def test_prefetched_gives_the_items_in_order_and_hands_on_errors():
+    import threading
+
+    import pytest
+
+    from semgest.threads import Prefetched
+
+    with Prefetched(iter(range(50)), depth=2) as items:
+        assert list(items) == list(range(50))
+
+    def failing():
+        yield 1
+        raise ValueError("bad item")
+
+    with Prefetched(failing()) as items, pytest.raises(ValueError, match="bad item"):
+        list(items)
+    made = []
+
+    def endless():
+        while True:
+            made.append(threading.get_ident())
+            yield len(made)
+
+    with Prefetched(endless()) as items:
+        assert next(iter(items)) == 1
+    count = len(made)
+    threading.Event().wait(0.3)
+    assert len(made) <= count + 1  # the producer stopped with the reader
+    assert threading.get_ident() not in made

@@ -167,3 +167,18 @@ def test_a_library_of_captured_clips_renders(seg_dir, tmp_path):
     assert lib.hands("captured", 1) == "both"
     sheet = render_gesture(lib, "captured", tmp_path / "seg.png", tile=64)
     assert sheet.stat().st_size > 1000
+
+
+def test_build_refuses_a_folder_that_is_not_a_library(tmp_path):
+    import pytest
+
+    from semgest.errors import SemgestError
+    from semgest.library.commands import build_library as build
+    from semgest.library.library import DEFAULT_LIBRARY
+
+    out = tmp_path / "home"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    with pytest.raises(SemgestError, match="not a library"):
+        build(DEFAULT_LIBRARY, out)
+    assert (out / "notes.txt").read_text() == "mine"

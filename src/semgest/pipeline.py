@@ -5,8 +5,9 @@ had, for code outside this package; nothing inside it imports this module."""
 import warnings
 
 from semgest.commands.synth import demo_command, summary, synth_command
+from semgest.motion.smoothing import smooth_and_untwist
 from semgest.synth.clock import in_background
-from semgest.synth.decode import merge_and_decode, smooth_and_untwist
+from semgest.synth.decode import merge_and_decode
 from semgest.synth.models import PACKAGE_MODELS, SAMPLE_SPEECH, Models, load_models, warm_up
 from semgest.synth.options import SynthOptions
 from semgest.synth.outputs import captions, write_outputs

@@ -4,7 +4,8 @@
 :mod:`~semgest.synth.decode` (merge and decode), :mod:`~semgest.synth.outputs` (the result
 folder, written atomically). Terminal text is made by :mod:`semgest.commands`."""
 
-from semgest.synth.decode import merge_and_decode, smooth_and_untwist
+from semgest.motion.smoothing import smooth_and_untwist
+from semgest.synth.decode import merge_and_decode
 from semgest.synth.models import PACKAGE_MODELS, SAMPLE_SPEECH, Models, load_models, warm_up
 from semgest.synth.options import SynthOptions
 from semgest.synth.outputs import captions, write_outputs

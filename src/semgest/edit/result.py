@@ -334,11 +334,11 @@ def edit_result(folder: str | Path, edits: list[Edit], *, model_dir=None, librar
     t1 = time.perf_counter()
     options = SynthOptions.from_json(result.timeline.get("options", {}))
     gestures, custom, dropped = apply_edits(result, edits, models)
-    motion, raw_motion, kept = merge_and_decode(models, result.tokens, gestures, dropped,
-                                                result.duration_s, options, custom=custom)
+    motion, kept = merge_and_decode(models, result.tokens, gestures, dropped,
+                                    result.duration_s, options, custom=custom)
     edit_s = time.perf_counter() - t1
     history = [*result.timeline.get(EDITS_KEY, []), *(e.describe() for e in edits)]
-    edited = SynthResult(motion, raw_motion, result.tokens, result.words, result.beats, kept,
+    edited = SynthResult(motion, result.tokens, result.words, result.beats, kept,
                          dropped, result.duration_s, result.speech, options,
                          {"edit": edit_s}, [], result.timeline.get("models", {}))
     outputs = write_outputs(edited, result.folder, video=video, viewer=viewer,

@@ -5,6 +5,7 @@ merged into the rhythmic motion. Forced alignment of words is :mod:`semgest.audi
 from semgest.merge.how import (
     RAMP_SECONDS,
     Segment,
+    decode_merged,
     keep_idle_arms,
     merge_latents,
     place,
@@ -24,7 +25,7 @@ from semgest.merge.when import (
 
 __all__ = [
     "BEAT_SEARCH_S", "LEAD_FRACTION", "RAMP_SECONDS", "Dropped", "PlannedGesture", "Segment",
-    "keep_idle_arms",
+    "decode_merged", "keep_idle_arms",
     "merge_latents", "merge_time", "place", "place_strokes", "plan_merges", "ramp_steps",
     "ramp_weights", "restore_hand_shapes",
 ]

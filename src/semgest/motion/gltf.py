@@ -9,6 +9,9 @@ skinned, animated GLBs, and resamples their animation onto a uniform frame grid.
 
 from __future__ import annotations
 
+import itertools
+import struct
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -42,10 +45,12 @@ _DTYPES = {
 
 # == writing ================================================================================
 class _Blob:
-    """The binary chunk and its buffer views and accessors, one view per accessor."""
+    """The binary chunk and its buffer views and accessors, one view per accessor. The
+    bytes go to an unnamed temporary file as each array is added (a long animation is
+    never held whole in memory; the file disappears with the process, however it ends)."""
 
     def __init__(self) -> None:
-        self.parts: list[bytes] = []
+        self.file = tempfile.TemporaryFile()  # noqa: SIM115 - closed by chunks(), or GC
         self.size = 0
         self.views: list[pygltflib.BufferView] = []
         self.accessors: list[pygltflib.Accessor] = []
@@ -59,8 +64,8 @@ class _Blob:
         data = array.astype(array.dtype.newbyteorder("<"), copy=False).tobytes()
         self.views.append(pygltflib.BufferView(buffer=0, byteOffset=self.size,
                                                byteLength=len(data), target=target))
-        self.parts.append(data + b"\0" * (-len(data) % 4))
-        self.size += len(self.parts[-1])
+        self.file.write(data + b"\0" * (-len(data) % 4))
+        self.size += len(data) + (-len(data) % 4)
         rows = array.reshape(len(array), -1)
         accessor = pygltflib.Accessor(bufferView=len(self.views) - 1, componentType=component,
                                       count=len(array), type=kind)
@@ -70,12 +75,37 @@ class _Blob:
         self.accessors.append(accessor)
         return len(self.accessors) - 1
 
-    def bytes(self) -> bytes:
-        return b"".join(self.parts)
+    def chunks(self, size: int = 3 << 20):
+        """The bytes written, ``size`` at a time; closes the file at the end."""
+        with self.file:
+            self.file.seek(0)
+            while chunk := self.file.read(size):
+                yield chunk
+
 
 
 def glb_bytes(motion: Motion, *, character: bool = True) -> bytes:
     """``motion`` as one GLB: joint nodes, a skin, the skinned character, one animation."""
+    return b"".join(glb_pieces(motion, character=character))
+
+
+def glb_pieces(motion: Motion, *, character: bool = True):
+    """:func:`glb_bytes` as the pieces that make it up, in order (the binary chunk a few
+    MB at a time), so that a long motion can be written without holding it whole. All
+    checks run before the first piece comes."""
+    gltf, blob = _gltf(motion, character)
+    # The GLB container as pygltflib's save_to_bytes lays it out: a 12-byte header, the
+    # JSON chunk padded with spaces so that the binary data starts aligned, the BIN chunk.
+    text = gltf.gltf_to_json(separators=(",", ":"), indent=None).encode("utf-8")
+    text += b" " * (-(12 + len(text)) % gltf.required_alignment())
+    length = 12 + 2 * 8 + len(text) + blob.size
+    head = [pygltflib.MAGIC, struct.pack("<III", pygltflib.GLTF_VERSION, length, len(text)),
+            pygltflib.JSON.encode("utf-8"), text, struct.pack("<I", blob.size),
+            pygltflib.BIN.encode("utf-8")]
+    return itertools.chain(head, blob.chunks())
+
+
+def _gltf(motion: Motion, character: bool) -> tuple[pygltflib.GLTF2, _Blob]:
     _check_writable(motion)
     skel = motion.skeleton
     blob = _Blob()
@@ -107,32 +137,33 @@ def glb_bytes(motion: Motion, *, character: bool = True) -> bytes:
     gltf.accessors = blob.accessors
     gltf.bufferViews = blob.views
     gltf.buffers = [pygltflib.Buffer(byteLength=blob.size)]
-    gltf.set_binary_blob(blob.bytes())
-    return b"".join(gltf.save_to_bytes())
+    return gltf, blob
 
 
 def save_glb(motion: Motion, path: str | Path, *, character: bool = True) -> None:
     """Write ``motion`` as GLB, atomically: the file is complete or absent."""
     try:
-        data = glb_bytes(motion, character=character)
+        pieces = glb_pieces(motion, character=character)
     except MotionFormatError:
         raise
     except SemgestError as exc:
         raise MotionFormatError(exc.reason, path) from None
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(data)
+    with atomic_path(path) as tmp, tmp.open("wb") as out:
+        out.writelines(pieces)
 
 
 def _check_writable(motion: Motion) -> None:
     skel = motion.skeleton
     if motion.num_frames == 0:
         raise SemgestError("motion has no frames, nothing to write")
-    arrays = [motion.rotations, motion.root_translation, skel.offsets, *skel.end_sites.values()]
+    # joint by joint: no temporary the size of a long motion's rotations
+    arrays = [*motion.rotations.swapaxes(0, 1), motion.root_translation, skel.offsets,
+              *skel.end_sites.values()]
     if motion.local_translations is not None:
-        arrays.append(motion.local_translations)
+        arrays += list(motion.local_translations.swapaxes(0, 1))
     if not all(np.isfinite(a).all() for a in arrays):
         raise SemgestError("motion has NaN or inf values, refusing to write")
-    if np.any(np.linalg.norm(motion.rotations, axis=-1) < 1e-8):
+    if any(np.any(np.linalg.norm(q, axis=-1) < 1e-8) for q in motion.rotations.swapaxes(0, 1)):
         raise SemgestError("motion has zero-length rotation quaternions")
 
 
@@ -182,8 +213,8 @@ def _animation(motion: Motion, blob: _Blob) -> pygltflib.Animation:
             target=pygltflib.AnimationChannelTarget(node=node, path=path)))
 
     animate(0, "translation", motion.root_translation / CM_PER_M, "VEC3")
-    for j, quats in enumerate(_continuous_unit_quaternions(motion.rotations).swapaxes(0, 1)):
-        animate(j, "rotation", quats, "VEC4")
+    for j in range(motion.rotations.shape[1]):  # joint by joint: no float64 copy of all
+        animate(j, "rotation", _continuous_unit_quaternions(motion.rotations[:, j]), "VEC4")
     if motion.local_translations is not None:
         moved = np.abs(motion.local_translations - motion.skeleton.offsets).max(axis=0)
         for j in np.flatnonzero(moved.max(axis=1) > 1e-9):

@@ -44,7 +44,6 @@ RETRIEVAL_BATCH = 16  # sentences the LLM reads at once
 @dataclass
 class SynthResult:
     motion: Motion
-    raw_motion: Motion | None  # the rhythmic motion alone, when it was decoded
     tokens: Tokens  # the generator's rhythmic tokens
     words: Words
     beats: np.ndarray
@@ -94,20 +93,20 @@ def synthesize(audio: str | Path, *, transcript: str | Path | None = None,
             with clock.stage("recognition"):
                 words = recognised_words(audio)
         given = given_words(transcript, text, words, duration)
-        motion, raw_motion, tokens, words, beats, planned, dropped = _run_stages(
+        motion, tokens, words, beats, planned, dropped = _run_stages(
             models, audio, given, duration, options, clock)
     clock.timings["total"] = time.perf_counter() - clock.started
     notes = list(dict.fromkeys(str(w.message) for w in caught))  # plain sentences, once each
     for note in notes:
         warnings.warn(note, stacklevel=2)
-    return SynthResult(motion, raw_motion, tokens, words, beats, planned, dropped, duration,
-                       audio, options, clock.timings, notes, models.describe())
+    return SynthResult(motion, tokens, words, beats, planned, dropped, duration, audio,
+                       options, clock.timings, notes, models.describe())
 
 
 def _run_stages(models: Models, audio: Path, given: Words, duration: float,
                 options: SynthOptions, clock: Clock):
-    """The stages after the words are known: ``(motion, raw_motion, tokens, timed words,
-    beats, gestures kept, dropped)``."""
+    """The stages after the words are known: ``(motion, tokens, timed words, beats,
+    gestures kept, dropped)``."""
     # The retriever reads only the words, the generator only the audio: the LLM runs in a
     # second thread beside features, alignment and generation (its big matrix products
     # release the GIL, so the two use both cores). Word indices do not change with times.
@@ -127,9 +126,9 @@ def _run_stages(models: Models, audio: Path, given: Words, duration: float,
             placements, words, beats, duration, models.token_library.seconds,
             beat_snap=options.beat_snap, search_s=options.search_seconds,
             hands_of=models.library.hands)
-    motion, raw_motion, planned = merge_and_decode(models, tokens, planned, dropped,
-                                                   duration, options, clock=clock)
-    return motion, raw_motion, tokens, words, beats, planned, dropped
+    motion, planned = merge_and_decode(models, tokens, planned, dropped, duration, options,
+                                       clock=clock)
+    return motion, tokens, words, beats, planned, dropped
 
 
 def _retrieve(models: Models, words: Words, options: SynthOptions) -> list[Placement]:

@@ -21,6 +21,7 @@ from typing import Any
 
 from semgest.audio.transcript import Words
 from semgest.errors import SemgestError
+from semgest.library import load_library
 from semgest.motion.bvh import save_bvh
 from semgest.motion.gltf import save_glb
 from semgest.motion.motion import Motion
@@ -107,8 +108,6 @@ class Synthesizer:
         """Models from the folder ``model`` (default: the packaged demo) with the gesture
         ``library`` (default: the shipped one). ``warm`` builds the retriever now, so the
         first :meth:`synthesize` is as fast as the rest."""
-        from semgest.library import load_library
-
         lib = load_library(library) if library is not None else None
         options = options or SynthOptions()
         with warnings.catch_warnings():

@@ -15,6 +15,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
+from tqdm import tqdm
+
+from semgest.api import Synthesizer
 from semgest.errors import SemgestError
 from semgest.threads import set_threads
 
@@ -76,8 +79,6 @@ _worker = {}
 
 def _load_worker(model_dir, library, options, video: bool, viewer: bool,
                  threads: int | None = None) -> None:
-    from semgest.api import Synthesizer
-
     if threads:
         set_threads(threads)  # the worker processes share the cores
     _worker.update(synth=Synthesizer.load(model_dir, library, options=options),
@@ -99,8 +100,6 @@ def synth_many(items: list[Item], *, model_dir=None, library=None, options=None,
                video: bool = True, viewer: bool = True, jobs: int = 1,
                progress: bool = True) -> list[Outcome]:
     """Synthesise every item; ``jobs`` worker processes, each with its own models."""
-    from tqdm import tqdm
-
     jobs = max(1, min(jobs, len(items), os.cpu_count() or 1))
     bar = tqdm(total=len(items), desc="synth", unit="file", disable=not progress)
     outcomes: list[Outcome] = []

@@ -5,12 +5,15 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, fields
+from dataclasses import asdict, fields, replace
 from pathlib import Path
 from typing import Any, ClassVar
 
+import torch
+from safetensors.torch import load_file, save_file
+
 from semgest.errors import SemgestError
-from semgest.io_utils import resolve_inside
+from semgest.io_utils import atomic_path, resolve_inside
 
 CONFIG_FILE = "config.json"
 MAX_CONFIG_BYTES = 10_000_000
@@ -121,9 +124,6 @@ def read_json_file(path: Path, max_bytes: int = MAX_CONFIG_BYTES,
 def load_weights(module, weights: Path) -> None:
     """Load a safetensors state dict into ``module`` (then in eval mode), with clear errors
     for a missing or corrupt file and for weights of another shape."""
-    import torch
-    from safetensors.torch import load_file
-
     if not weights.is_file():
         raise SemgestError("model weights not found", weights)
     resolve_inside(weights.parent, weights.name, "weights file")
@@ -144,8 +144,6 @@ def load_weights(module, weights: Path) -> None:
 
 def preset_with_overrides(presets: dict[str, Any], name: str, kind: str, **train: Any):
     """``presets[name]`` (a model + train pair) with the non-``None`` training overrides."""
-    from dataclasses import replace
-
     if name not in presets:
         raise SemgestError(f"unknown {kind} preset {name!r}; presets: {', '.join(presets)}")
     preset = presets[name]
@@ -155,10 +153,6 @@ def preset_with_overrides(presets: dict[str, Any], name: str, kind: str, **train
 
 def save_weights(module, weights: Path, fmt: str) -> None:
     """``module``'s state dict as safetensors (contiguous CPU copies), written atomically."""
-    from safetensors.torch import save_file
-
-    from semgest.io_utils import atomic_path
-
     tensors = {k: v.detach().cpu().contiguous().clone() for k, v in module.state_dict().items()}
     with atomic_path(weights) as tmp:
         save_file(tensors, str(tmp), metadata={"format": fmt})

@@ -11,6 +11,8 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+from semgest.errors import SemgestError
+
 STAGING_MARK = ".staging-"  # .OUT.staging-<pid>-<random>: a folder being written
 OLD_MARK = ".old-"  # .OUT.old-<pid>-<random>: the previous result, until the swap is done
 
@@ -47,8 +49,6 @@ def resolve_inside(root: str | Path, name: str | Path, what: str = "file") -> Pa
     For files that an untrusted folder (a library, a result, a model) names: an absolute
     path, a ``..`` climb or a symlink out of the folder is an error that names the entry
     but never reads or echoes the file it points to."""
-    from semgest.errors import SemgestError
-
     root = Path(root)
     text = str(name)
     if not text or "\x00" in text:
@@ -75,8 +75,6 @@ def staged_folder(out_dir: str | Path) -> Iterator[Path]:
     """A hidden folder beside ``out_dir`` to write into; on success it replaces ``out_dir``
     (:func:`replace_folder`), on any failure or interrupt it is removed and ``out_dir`` is
     untouched. Staging folders that killed runs left behind are cleaned up first."""
-    from semgest.errors import SemgestError
-
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     if out_dir.exists() and not out_dir.is_dir():

@@ -26,6 +26,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from praatio import textgrid
+
 from semgest.errors import SemgestError
 from semgest.io_utils import write_text_atomic
 
@@ -235,8 +237,6 @@ def read_text(path: str | Path) -> Words:
 
 
 def read_textgrid(path: str | Path, tier: str = "words") -> Words:
-    from praatio import textgrid
-
     path = Path(path)
     _read_text_file(path)  # size and encoding checks before praatio parses it
     try:

@@ -24,6 +24,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from semgest.data.procedural import (
     GesturePlan,
@@ -169,8 +170,6 @@ def build_coverage(out_dir: str | Path, minutes: float = 30.0, seed: int = 0,
     """Write ``coverage_NNNN.bvh`` clips adding up to ``minutes`` into ``out_dir`` (a
     ``folder:`` dataset); clips already there are kept. A ``joint_space`` fraction of them
     (every k-th clip) are of the joint-space kind. Returns the number of clips."""
-    from tqdm import tqdm
-
     if not 0 < minutes <= 600:
         raise SemgestError(f"minutes must be within (0, 600], got {minutes}")
     if not 0.0 <= joint_space <= 1.0:

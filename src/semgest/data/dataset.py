@@ -6,6 +6,8 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
+from tqdm import tqdm
+
 from semgest.audio.transcript import read_transcript
 from semgest.data.clip import Clip
 from semgest.data.readers import READERS, ClipSource
@@ -43,8 +45,6 @@ class Dataset:
         return len(self.sources)
 
     def __iter__(self) -> Iterator[Clip]:
-        from tqdm import tqdm
-
         show = self.progress
         if show is None:
             show = len(self.sources) >= _PROGRESS_FROM and sys.stderr.isatty()

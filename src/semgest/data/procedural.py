@@ -34,6 +34,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import asdict, dataclass, field
 
+import librosa
 import numpy as np
 
 from semgest.audio.transcript import Words, normalize_word
@@ -150,8 +151,6 @@ class Loudness:
 
 def loudness_envelope(audio: np.ndarray, sample_rate: int, hop_s: float = 0.01) -> Loudness:
     """RMS (librosa) of mono audio, divided by its 95th percentile over voiced frames."""
-    import librosa
-
     hop = max(1, round(hop_s * sample_rate))
     rms = librosa.feature.rms(y=np.asarray(audio, np.float32), frame_length=4 * hop,
                               hop_length=hop, center=True)[0].astype(np.float64)

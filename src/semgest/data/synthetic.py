@@ -34,13 +34,26 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import librosa
 import numpy as np
+import soundfile as sf
+from tqdm import tqdm
 
-from semgest.audio.transcript import Word, Words
-from semgest.audio.tts import SENTENCE_PAUSE_S
-from semgest.data.procedural import PROCEDURAL_VERSION, SpeakerStyle, random_style
+from semgest.audio.beats import audio_beats
+from semgest.audio.transcript import Word, Words, read_json
+from semgest.audio.tts import SENTENCE_PAUSE_S, iter_speech, pick_engine
+from semgest.data.dataset import open_dataset
+from semgest.data.procedural import (
+    PROCEDURAL_VERSION,
+    SpeakerStyle,
+    loudness_envelope,
+    procedural_motion,
+    random_style,
+)
 from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path, write_text_atomic
+from semgest.motion.bvh import save_bvh
+from semgest.retrieval.corpus import load_corpus
 
 CLIP_MIN_S, CLIP_MAX_S = 4.0, 10.0
 LEAD_S, TAIL_S = 0.5, 0.8  # silence around the speech: room for preparation and retraction
@@ -101,8 +114,6 @@ class ClipPlan:
 
 def train_sentences() -> list[str]:
     """The train split of the annotated corpus (:mod:`semgest.retrieval.corpus`)."""
-    from semgest.retrieval.corpus import load_corpus
-
     return [e.text for e in load_corpus() if e.split == "train"]
 
 
@@ -171,8 +182,6 @@ def speak(sentences: tuple[str, ...], length_scale: float, pitch_semitones: floa
 
     Each sentence is synthesised on its own, so synthesis runs on one thread.
     """
-    from semgest.audio.tts import iter_speech
-
     ratio = 2.0 ** (pitch_semitones / 12.0)
     chunks, words, sr = [], [], None
     t = silence.lead_s
@@ -190,8 +199,6 @@ def speak(sentences: tuple[str, ...], length_scale: float, pitch_semitones: floa
     chunks.append(np.zeros(round(silence.tail_s * sr * ratio), np.float32))
     audio = np.concatenate(chunks)
     if ratio != 1.0:  # played back faster by `ratio`: higher pitch, the rate asked for
-        import librosa
-
         audio = librosa.resample(audio, orig_sr=sr * ratio, target_sr=sr, res_type="soxr_hq")
     return audio, sr, Words(words)
 
@@ -246,13 +253,6 @@ def build_clip(out_dir: Path, plan: ClipPlan, engine: str = "auto",
                reuse_speech: bool = False) -> dict:
     """Synthesise (or, with ``reuse_speech``, read back), analyse, animate and write one
     clip; returns its metadata."""
-    import soundfile as sf
-
-    from semgest.audio.beats import audio_beats
-    from semgest.audio.transcript import read_json
-    from semgest.data.procedural import loudness_envelope, procedural_motion
-    from semgest.motion.bvh import save_bvh
-
     paths = clip_paths(out_dir, plan.name)
     if reuse_speech:
         audio, sr = sf.read(paths["wav"], dtype="float32")
@@ -307,10 +307,6 @@ def build_synthetic_corpus(out_dir: str | Path, sentences: list[str] | None = No
     (also written to ``manifest.json``). Raises :class:`SemgestError` for no sentences,
     no speech engine, or a folder that cannot be written.
     """
-    from tqdm import tqdm
-
-    from semgest.audio.tts import pick_engine
-
     out_dir = Path(out_dir)
     sentences = train_sentences() if sentences is None else [s.strip() for s in sentences]
     sentences = [s for s in sentences if s]
@@ -384,6 +380,4 @@ capture, point the same command at BEAT or ZEGGS instead:
 
 def load_synthetic(folder: str | Path, progress: bool | None = None):
     """The clips of a synthetic corpus folder (audio, motion, words), as a Dataset."""
-    from semgest.data.dataset import open_dataset
-
     return open_dataset(f"synthetic:{folder}", progress=progress)

@@ -24,13 +24,20 @@ from pathlib import Path
 import numpy as np
 
 from semgest.audio.transcript import Word, Words
+from semgest.config_io import read_json_file
 from semgest.errors import SemgestError
+from semgest.io_utils import resolve_inside
 from semgest.merge import LEAD_FRACTION, Dropped, PlannedGesture, plan_merges
+from semgest.motion import Motion
+from semgest.motion.files import load_motion
+from semgest.motion.retarget import to_default
+from semgest.retrieval.task import Placement
 from semgest.synth.decode import merge_and_decode
 from semgest.synth.models import load_models
 from semgest.synth.options import SynthOptions, renamed_fields
 from semgest.synth.outputs import write_outputs
 from semgest.synth.run import SynthResult
+from semgest.tokenizer import Tokens
 
 EDITS_KEY = "edits"
 
@@ -82,9 +89,6 @@ def load_result(folder: str | Path) -> ResultFolder:
     Its files are untrusted: the speech file must lie inside the folder, and every value
     of ``timeline.json`` and ``tokens.json`` is checked for type, finiteness and agreement
     before anything is computed from it."""
-    from semgest.io_utils import resolve_inside
-    from semgest.tokenizer import Tokens
-
     folder = Path(folder)
     if not folder.is_dir():
         raise SemgestError("result folder not found", folder)
@@ -172,8 +176,6 @@ def _finite_number(value) -> bool:
 
 
 def _read_json(path: Path) -> dict:
-    from semgest.config_io import read_json_file
-
     if not path.is_file():
         raise SemgestError("not a semgest result folder (file missing)", path)
     value = read_json_file(path, MAX_RESULT_JSON_BYTES)
@@ -214,9 +216,6 @@ def parse_clip(spec: str) -> tuple[Path, float | None, float | None]:
 
 def clip_latents(models, spec: str) -> tuple[str, str, dict[str, np.ndarray]]:
     """(gesture id, label, latents per part) of a clip cut from a motion file."""
-    from semgest.motion.files import load_motion
-    from semgest.motion.retarget import to_default
-
     path, start, end = parse_clip(spec)
     if not path.is_file():
         raise SemgestError("clip file not found", path)
@@ -236,8 +235,6 @@ def clip_latents(models, spec: str) -> tuple[str, str, dict[str, np.ndarray]]:
 
 
 def _cut(motion, a: int, b: int):
-    from semgest.motion import Motion
-
     local = None if motion.local_translations is None else motion.local_translations[a:b]
     return Motion(motion.skeleton, motion.fps, motion.root_translation[a:b],
                   motion.rotations[a:b], local)
@@ -288,8 +285,6 @@ def _replacement(old: PlannedGesture, e: Edit, models, custom: dict, rate: float
 
 def _added(gestures: list[PlannedGesture], e: Edit, result: ResultFolder, models,
            dropped: list[Dropped]) -> list[PlannedGesture]:
-    from semgest.retrieval.task import Placement
-
     gesture_id, variant = parse_gesture(e.gesture, models.library)
     if e.word is None or not 0 <= e.word < len(result.words):
         raise SemgestError(f"{e.describe()}: the transcript has words 0..{len(result.words) - 1}")

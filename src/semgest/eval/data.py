@@ -15,8 +15,12 @@ from typing import Any
 
 import numpy as np
 
+from semgest.data import open_dataset
 from semgest.errors import SemgestError
+from semgest.library import load_library
 from semgest.motion.motion import Motion
+from semgest.motion.retarget import to_default
+from semgest.motion.skeletons import default_skeleton
 
 
 @dataclass
@@ -37,17 +41,12 @@ def split_specs(spec: str) -> list[str]:
 
 
 def on_default_skeleton(motion: Motion) -> Motion:
-    from semgest.motion.retarget import to_default
-    from semgest.motion.skeletons import default_skeleton
-
     if motion.skeleton.names == default_skeleton().names:
         return motion
     return to_default(motion)
 
 
 def library_clips(path: str | None = None) -> Iterator[SourceClip]:
-    from semgest.library import load_library
-
     library = load_library(path or None)
     tag = f"library:{path}" if path else "library"
     for gesture in library.gestures:
@@ -59,8 +58,6 @@ def library_clips(path: str | None = None) -> Iterator[SourceClip]:
 
 
 def dataset_clips(spec: str, max_clips: int | None = None) -> Iterator[SourceClip]:
-    from semgest.data import open_dataset
-
     dataset = open_dataset(spec)
     for source in dataset.sources[:max_clips]:
         clip = dataset.load(source)

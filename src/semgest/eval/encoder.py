@@ -18,6 +18,7 @@ from semgest.io_utils import write_text_atomic
 from semgest.motion.features import FeatureStats, feature_dims, motion_to_features
 from semgest.motion.motion import Motion
 from semgest.motion.skeleton import Skeleton
+from semgest.tokenizer.tokenizer import skeleton_from_json, skeleton_to_json
 
 WEIGHTS_FILE = "model.safetensors"
 STATS_FILE = "feature_stats.safetensors"
@@ -51,8 +52,6 @@ class MotionEncoder:
         self.meta = meta or {}
 
     def save_pretrained(self, directory: str | Path, extra: dict[str, Any] | None = None) -> Path:
-        from semgest.tokenizer.tokenizer import skeleton_to_json
-
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         save_weights(self.model, directory / WEIGHTS_FILE, self.FORMAT)
@@ -64,8 +63,6 @@ class MotionEncoder:
 
     @classmethod
     def from_pretrained(cls, directory: str | Path):
-        from semgest.tokenizer.tokenizer import skeleton_from_json
-
         directory = Path(directory)
         meta = read_model_config(directory, cls.FORMAT, cls.KIND)
         try:

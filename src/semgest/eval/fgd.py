@@ -26,6 +26,8 @@ from typing import Any
 
 import numpy as np
 import torch
+from safetensors.numpy import load_file, save_file
+from scipy import linalg
 from torch import nn
 from torch.nn import functional as F
 
@@ -37,6 +39,7 @@ from semgest.io_utils import atomic_path, write_text_atomic
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.motion import Motion
 from semgest.motion.skeleton import Skeleton
+from semgest.motion.skeletons import default_skeleton
 from semgest.training import (
     LOG_FILE,
     BaseTrainConfig,
@@ -170,8 +173,6 @@ def frechet_distance(real_feats: np.ndarray, gen_feats: np.ndarray, eps: float =
     Needs at least two vectors per side; when the covariance product is singular (fewer
     segments than dimensions) ``eps`` is added to both diagonals.
     """
-    from scipy import linalg
-
     a, b = np.asarray(real_feats, np.float64), np.asarray(gen_feats, np.float64)
     if a.ndim != 2 or b.ndim != 2 or a.shape[1] != b.shape[1]:
         raise SemgestError(f"feature sets must be [N, C] alike, got {a.shape} and {b.shape}")
@@ -202,10 +203,6 @@ def fgd(encoder: FGDEncoder | str | Path, real_motions: Sequence[Motion],
 def load_training_features(spec: str, fps: float, max_clips: int | None, cache: Path | None
                            ) -> tuple[dict[str, np.ndarray], Skeleton]:
     """Raw features ``[T, F]`` per clip at ``fps`` (cached beside the run)."""
-    from safetensors.numpy import load_file, save_file
-
-    from semgest.motion.skeletons import default_skeleton
-
     key = {"data": spec, "fps": fps, "max_clips": max_clips}
     if cache is not None and cache.is_file():
         meta = json.loads(cache.with_suffix(".json").read_text(encoding="utf-8"))

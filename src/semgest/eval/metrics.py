@@ -33,6 +33,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.ndimage import gaussian_filter1d
+from scipy.signal import find_peaks
 
 from semgest.errors import SemgestError
 from semgest.motion.motion import Motion
@@ -63,7 +65,6 @@ def _positions(motion: Motion | np.ndarray) -> np.ndarray:
 def _gaussian_smooth(x: np.ndarray, sigma_frames: float) -> np.ndarray:
     if sigma_frames <= 0 or len(x) < 3:
         return x
-    from scipy.ndimage import gaussian_filter1d
 
     return gaussian_filter1d(x, sigma_frames, mode="nearest")
 
@@ -85,8 +86,6 @@ def speed_minima(speed: np.ndarray, fps: float, order_s: float = MINIMA_ORDER_S,
     """Frame indices of the local minima of a speed curve (see the module doc): at least
     ``order_s`` apart, with a prominence (depth below the lower of the two surrounding
     maxima) of ``max(min_rise * median speed, min_rise_abs)``."""
-    from scipy.signal import find_peaks
-
     speed = np.asarray(speed, np.float64)
     order = max(1, round(order_s * fps))
     if len(speed) < 2 * order + 1:

@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from semgest.audio.beats import audio_beats
 from semgest.errors import SemgestError
 from semgest.eval.metrics import beat_align
 from semgest.motion.files import load_motion
@@ -212,8 +213,6 @@ def statistics_table(rows: dict[str, dict[str, float | None]], names: tuple[str,
 def evaluate_motion_files(motion_path: str | Path, reference_path: str | Path | None = None,
                           audio: str | Path | None = None) -> dict[str, Any]:
     """``semgest eval motion``: statistics of a file, beside a reference's when given."""
-    from semgest.audio.beats import audio_beats  # librosa: only when there is audio
-
     paths = [Path(p) for p in (motion_path, reference_path, audio) if p is not None]
     for path in paths:
         if not path.is_file():

@@ -11,6 +11,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
 
 from semgest.errors import SemgestError
@@ -32,10 +34,7 @@ COLUMNS = (("fgd", "FGD ↓"), ("sc", "SC ↑"), ("beat_align", "BeatAlign ↑")
 
 def _pyplot():
     try:
-        import matplotlib
-
         matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
     except ImportError:
         raise SemgestError("the evaluation plots need matplotlib: pip install matplotlib") from None
     return plt

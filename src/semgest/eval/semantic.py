@@ -55,9 +55,13 @@ from semgest.eval.data import (
 )
 from semgest.eval.encoder import MotionEncoder, encoder_input
 from semgest.io_utils import write_text_atomic
+from semgest.library import load_library
+from semgest.library.embedding import embed_texts, gesture_text
+from semgest.library.strokes import detect_stroke
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.motion import Motion
 from semgest.motion.skeletons import default_skeleton
+from semgest.retrieval.corpus import load_corpus
 from semgest.training import (
     BaseTrainConfig,
     TrainState,
@@ -193,8 +197,6 @@ class SemanticScorer(MotionEncoder):
 
 
 def embed_text(texts: Sequence[str]) -> np.ndarray:
-    from semgest.library.embedding import embed_texts
-
     return embed_texts(list(texts))
 
 
@@ -246,8 +248,6 @@ def _heldout_gesture(gesture: str, ratio: float, seed: int) -> bool:
 
 def _stroke_start(motion: Motion, stroke: tuple[float, float] | None, cfg: SCConfig) -> int:
     if stroke is None:
-        from semgest.library.strokes import detect_stroke
-
         stroke = detect_stroke(motion).stroke
     centre = motion.seconds / 2 if stroke is None else 0.5 * (stroke[0] + stroke[1])
     return round((centre - cfg.segment_seconds / 2) * cfg.fps)
@@ -255,15 +255,10 @@ def _stroke_start(motion: Motion, stroke: tuple[float, float] | None, cfg: SCCon
 
 def gesture_text_of(gesture) -> str:
     """The description text of a library gesture (label + description + meaning)."""
-    from semgest.library.embedding import gesture_text
-
     return gesture_text(gesture.label, gesture.description, gesture.meaning)
 
 
 def _library_texts(library) -> dict[str, GestureTexts]:
-    from semgest.library.embedding import gesture_text
-    from semgest.retrieval.corpus import load_corpus
-
     texts: dict[str, GestureTexts] = {}
     for g in library.gestures:
         desc = gesture_text(g.label, g.description, g.meaning)
@@ -285,7 +280,6 @@ def _meta_texts(meta: dict[str, Any]) -> GestureTexts | None:
     label = meta.get("label")
     if not label:
         return None
-    from semgest.library.embedding import gesture_text
 
     desc = str(meta.get("description") or label)
     meaning = str(meta.get("contextual_meaning") or meta.get("meaning") or desc)
@@ -298,8 +292,6 @@ def _meta_texts(meta: dict[str, Any]) -> GestureTexts | None:
 def load_sc_data(spec: str, cfg: SCConfig, max_clips: int | None = None
                  ) -> tuple[list[GestureClip], dict[str, GestureTexts]]:
     """Clips with their stroke windows and every gesture's texts (see the module doc)."""
-    from semgest.library import load_library
-
     clips: list[GestureClip] = []
     texts: dict[str, GestureTexts] = {}
     libraries: dict[str, Any] = {}

@@ -44,13 +44,22 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from semgest.audio.transcript import Words, split_sentences
+from semgest.audio.beats import audio_beats
+from semgest.audio.transcript import Words, read_json, read_transcript, split_sentences
+from semgest.audio.tts import synthesize as tts
+from semgest.audio.tts import words_json_path
+from semgest.data import open_dataset
 from semgest.errors import SemgestError
+from semgest.eval.data import iter_clips, on_default_skeleton
+from semgest.eval.fgd import FGDEncoder, frechet_distance
 from semgest.eval.metrics import beat_align, kinematic_stats, l1_diversity
 from semgest.eval.motion_stats import motion_statistics
 from semgest.eval.report import SYSTEM_LABELS as SYSTEM_LABELS
 from semgest.eval.report import write_report
+from semgest.eval.semantic import SemanticScorer, semantic_scores
 from semgest.motion.motion import Motion
+from semgest.retrieval.corpus import SPLITS, load_corpus
+from semgest.retrieval.finetune import read_adapter_state
 from semgest.synth.models import load_models
 from semgest.synth.options import SynthOptions
 from semgest.synth.run import synthesize as synthesize_one
@@ -80,8 +89,6 @@ class EvalItem:
 
     def audio_beat_times(self) -> np.ndarray:
         if self.beats is None:
-            from semgest.audio.beats import audio_beats
-
             self.beats = audio_beats(self.audio)
         return self.beats
 
@@ -118,9 +125,6 @@ def load_test_items(data: str, *, max_items: int | None = None, work_dir: str | 
     reader, _, rest = data.partition(":")
     if reader == "corpus":
         return corpus_items(rest or "test", max_items, work_dir, sentences_per_item)
-    from semgest.audio.transcript import read_transcript
-    from semgest.data import open_dataset
-    from semgest.eval.data import on_default_skeleton
 
     dataset = open_dataset(data)
     sources = [s for s in dataset.sources if s.audio is not None][:max_items]
@@ -139,11 +143,6 @@ def load_test_items(data: str, *, max_items: int | None = None, work_dir: str | 
 def corpus_items(split: str, max_items: int | None, work_dir: str | Path | None,
                  sentences_per_item: int) -> list[EvalItem]:
     """Corpus sentences of ``split`` spoken by the TTS (cached in ``work_dir/tts``)."""
-    from semgest.audio.transcript import read_json
-    from semgest.audio.tts import synthesize as tts
-    from semgest.audio.tts import words_json_path
-    from semgest.retrieval.corpus import SPLITS, load_corpus
-
     if split not in SPLITS:
         raise SemgestError(f"corpus split {split!r} is none of {SPLITS}")
     sentences = [e.text for e in load_corpus() if e.split == split]
@@ -169,8 +168,6 @@ def corpus_items(split: str, max_items: int | None, work_dir: str | Path | None,
 # -- systems ------------------------------------------------------------------------------
 def naive_adapter_scheme(adapter: str | Path) -> str:
     """The identifier scheme a retriever adapter folder was trained with."""
-    from semgest.retrieval.finetune import read_adapter_state
-
     return str(read_adapter_state(adapter).get("config", {}).get("scheme", "semantic"))
 
 
@@ -241,10 +238,6 @@ class Scorers:
 
 def load_scorers(fgd_encoder: str | Path | None, sc_encoder: str | Path | None,
                  reference: str | None = None) -> Scorers:
-    from semgest.eval.data import iter_clips
-    from semgest.eval.fgd import FGDEncoder
-    from semgest.eval.semantic import SemanticScorer
-
     fgd_model = FGDEncoder.from_pretrained(fgd_encoder) if fgd_encoder else None
     sc_model = SemanticScorer.from_pretrained(sc_encoder) if sc_encoder else None
     ref = [c.motion for c in iter_clips(reference)] if reference else None
@@ -255,8 +248,6 @@ def score_motions(items: Sequence[EvalItem], motions: Sequence[Motion], scorers:
                   real_segments: list[Motion] | None, sigma: float = 0.3,
                   gestures: Sequence[int] | None = None) -> dict[str, Any]:
     """The metrics of one system's motions (one per item) in one run."""
-    from semgest.eval.fgd import frechet_distance
-
     segments, texts = [], []
     for item, motion in zip(items, motions, strict=True):
         for seg, text in cut_segments(motion, item.sentence_spans()):
@@ -282,8 +273,6 @@ def score_motions(items: Sequence[EvalItem], motions: Sequence[Motion], scorers:
         gen = scorers.fgd_encoder.embed(segments)
         out["fgd"] = frechet_distance(real, gen)
     if scorers.sc_encoder is not None and segments:
-        from semgest.eval.semantic import semantic_scores
-
         out["sc"] = float(np.mean(semantic_scores(scorers.sc_encoder, segments, texts)))
     return out
 

@@ -58,18 +58,26 @@ import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
+import torch.nn.functional as F
+from safetensors.numpy import load_file, save_file
+from tqdm import tqdm
 
-from semgest.audio.features import FEATURE_VERSION
-from semgest.audio.transcript import Words
+from semgest.audio.beats import audio_beats
+from semgest.audio.features import FEATURE_VERSION, audio_features
+from semgest.audio.io import audio_info
+from semgest.audio.transcript import Words, read_json
+from semgest.audio.tts import ESPEAK_WPM, pick_engine, synthesize
 from semgest.errors import SemgestError
 from semgest.generator.config import GeneratorTrainConfig
 from semgest.generator.evaluate import beat_align_metrics, clip_audio_paths
 from semgest.generator.generator import GestureGenerator, tokens_to_codes
+from semgest.generator.model import kl_to_teacher
 from semgest.generator.pairs import (
     CACHE_DIR,
     TokenPair,
@@ -85,6 +93,11 @@ from semgest.generator.pairs import (
 )
 from semgest.generator.train import GeneratorTask
 from semgest.io_utils import atomic_path, write_text_atomic
+from semgest.library import load_library
+from semgest.library.tokens import TokenLibrary, tokenizer_fingerprint
+from semgest.merge import place, plan_merges
+from semgest.retrieval.corpus import examples_for
+from semgest.tokenizer import GestureTokenizer
 from semgest.training import TrainState, WindowSampler, run_training, split_clips
 
 REPORT_FILE = "finetune_report.json"
@@ -122,8 +135,6 @@ def semantic_sentences(library, *, examples: bool = True, corpus_path: str | Pat
     """The train split's sentences that carry gestures (with ``examples``, also the
     library's example sentences) in a seeded random order, so that the first
     ``max_sentences`` (or those a time limit reaches) are a fair sample of them all."""
-    from semgest.retrieval.corpus import examples_for
-
     chosen = [Sentence(e.id, e.text, tuple(e.gestures))
               for e in examples_for(library, "train", corpus_path)
               if e.gestures and (examples or e.genre != "library")]
@@ -146,19 +157,11 @@ class Speech:
 
 def analyse_speech(wav: Path, rate: float) -> tuple[np.ndarray, np.ndarray, float]:
     """Features at ``rate``, beats and duration, as synthesis computes them."""
-    from semgest.audio.beats import audio_beats
-    from semgest.audio.features import audio_features
-    from semgest.audio.io import audio_info
-
     return audio_features(wav, rate), audio_beats(wav), float(audio_info(wav).duration)
 
 
 def default_tts(engine: str = "auto") -> tuple[TTSFn, str]:
     """Our TTS and the name of its voice (the cache key)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    from semgest.audio.tts import ESPEAK_WPM, pick_engine, synthesize
-
     engine = pick_engine(engine)
     if engine == "piper":
         try:
@@ -196,10 +199,6 @@ class SpeechCache:
         return hashlib.sha256(json.dumps([self.voice, text]).encode()).hexdigest()[:20]
 
     def get(self, text: str) -> Speech:
-        from safetensors.numpy import load_file, save_file
-
-        from semgest.audio.transcript import read_json
-
         key = self.key(text)
         wav = self.folder / f"{key}.wav"
         words_path = self.folder / f"{key}.words.json"
@@ -283,8 +282,6 @@ def place_strokes(sentence: Sentence, speech: Speech, token_library, library,
                   ) -> tuple[list[PlacedStroke], list[dict[str, Any]]]:
     """Where synthesis would merge each annotated gesture of the sentence (one clip variant
     each, seeded): :func:`plan_merges` then :func:`place`; and what was dropped."""
-    from semgest.merge import place, plan_merges
-
     steps = len(speech.features)
     rng = np.random.default_rng([variant_seed, int(hashlib.sha256(sentence.id.encode())
                                                    .hexdigest()[:8], 16)])
@@ -338,8 +335,6 @@ def build_semantic_pairs(base: GestureGenerator, token_library, library,
 
     The model is causal, so steps after the last stroke change no loss: a pair, and the
     base's generation for it, ends with the last stroke plus the audio look-ahead rows."""
-    from tqdm import tqdm
-
     rhythm_dir = cache_dir / f"rhythm-{weights_hash(base)}" if cache_dir is not None else None
     out = SemanticPairs({}, 0, 0)
     deadline = time.monotonic() + 60 * max_minutes if max_minutes else None
@@ -476,9 +471,6 @@ def resolve_tokenizer(base_dir: Path, base: GestureGenerator, tokenizer: str | P
                       ) -> Path:
     """The tokenizer the base was trained for: ``tokenizer`` if given (it must be that
     one), else the copy saved in the base folder."""
-    from semgest.library.tokens import tokenizer_fingerprint
-    from semgest.tokenizer import GestureTokenizer
-
     copy = base.tokenizer_dir
     if tokenizer is None:
         if copy is None:
@@ -508,10 +500,6 @@ def prepare_finetune(init_from: str | Path, tokenizer: str | Path | None, librar
 
     ``library``: a :class:`Library` or its path (None: the default); ``sentences`` and
     ``speech`` replace the corpus and the TTS (tests)."""
-    from semgest.library import load_library
-    from semgest.library.tokens import TokenLibrary
-    from semgest.tokenizer import GestureTokenizer
-
     if not 0.0 <= plain_mix <= 1.0:
         raise SemgestError(f"plain_mix (--plain-mix) must be within 0..1, not {plain_mix}")
     if not keep_weight >= 0.0:
@@ -641,8 +629,6 @@ def masked_loss(gen: GestureGenerator, pairs: Sequence[TokenPair], window: int
     ``pairs`` (windows of :func:`_loss_windows`; a window's first step sees the true codes
     before it, as in training): every step of a plain clip, the merge intervals of a
     semantic pair."""
-    import torch.nn.functional as F
-
     cfg, model = gen.config, gen.model
     was_training = model.training
     model.eval()
@@ -669,8 +655,6 @@ def kl_from_base(base: GestureGenerator, batch: torch.Tensor, logits: torch.Tens
                  ) -> torch.Tensor:
     """KL(base || model) per code on the context steps of a batch of :func:`pair_rows`,
     where ``logits`` are the model's teacher-forced predictions for it (0 without any)."""
-    from semgest.generator.model import kl_to_teacher
-
     mask = context_mask(batch)
     if not mask.any():
         return logits.new_zeros(())

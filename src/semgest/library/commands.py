@@ -11,6 +11,7 @@ from semgest.library.authoring import phase_seconds
 from semgest.library.inventory import Clip, save_inventory
 from semgest.library.library import Library, load_library
 from semgest.library.preview import gesture_strip, save_sheet
+from semgest.motion.bvh import save_bvh
 
 
 def list_text(library: Library) -> str:
@@ -106,8 +107,6 @@ def build_library(source: str | Path, out_dir: str | Path) -> Path:
     """Solve every authored clip of a library to BVH files in ``out_dir`` and write an
     inventory there that names them, with their strokes; BVH clips are referenced where
     they are. Returns the new inventory's path."""
-    from semgest.motion.bvh import save_bvh
-
     library = load_library(source)
     out = Path(out_dir)
     if out.resolve() == library.folder.resolve():

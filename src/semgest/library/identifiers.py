@@ -16,18 +16,24 @@ Both are deterministic: the naive one trivially, the semantic one for a given ``
 
 from __future__ import annotations
 
+import io
 import math
 from pathlib import Path
 
 import numpy as np
+from k_means_constrained import KMeansConstrained
+from ruamel.yaml import YAML
 
 from semgest.errors import SemgestError
+from semgest.io_utils import write_text_atomic
+from semgest.library.embedding import embed_texts, gesture_text
 from semgest.library.inventory import (
     Gesture,
     Inventory,
     inventory_file,
     parse_inventory,
     read_document,
+    read_text_document,
     save_inventory,
 )
 
@@ -93,8 +99,6 @@ def _equal_size_clusters(x: np.ndarray, k: int, seed: int) -> np.ndarray:
     if k == n:
         labels = np.arange(n)
     else:
-        from k_means_constrained import KMeansConstrained
-
         model = KMeansConstrained(n_clusters=k, size_min=n // k, size_max=-(-n // k),
                                   random_state=seed, n_init=N_INIT)
         labels = np.asarray(model.fit_predict(x), dtype=int)
@@ -129,8 +133,6 @@ def naive_identifiers(n: int, width: int | None = None) -> list[str]:
 
 # -- on an inventory ------------------------------------------------------------------------
 def gesture_texts(gestures: list[Gesture]) -> list[str]:
-    from semgest.library.embedding import gesture_text
-
     return [gesture_text(g.label, g.description, g.meaning) for g in gestures]
 
 
@@ -146,8 +148,6 @@ def assign_semantic_ids(inventory: Inventory, scheme: str = "semantic", *, seed:
         ids = naive_identifiers(len(gestures), width=tree_shape(len(gestures))[1])
     elif scheme == "semantic":
         if embeddings is None:
-            from semgest.library.embedding import embed_texts
-
             embeddings = embed_texts(gesture_texts(gestures))
         if len(embeddings) != len(gestures):
             raise SemgestError(f"{len(embeddings)} embeddings for {len(gestures)} gestures")
@@ -182,13 +182,6 @@ def assign_ids_in_folder(library: str | Path, scheme: str = "semantic", *,
 def _write_ids_keeping_comments(path: Path, ids: list[str]) -> Path:
     """Set ``semantic_id`` on each gesture of a YAML file by a round trip that keeps its
     comments (ruamel.yaml)."""
-    import io
-
-    from ruamel.yaml import YAML
-
-    from semgest.io_utils import write_text_atomic
-    from semgest.library.inventory import read_text_document
-
     yaml = YAML(typ="rt")
     yaml.preserve_quotes = True
     yaml.width = 100

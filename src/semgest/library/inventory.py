@@ -36,6 +36,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from semgest.errors import SemgestError
+from semgest.io_utils import write_text_atomic
 
 Hands = Literal["left", "right", "both"]
 INVENTORY_NAMES = ("inventory.yaml", "inventory.yml", "inventory.json")
@@ -229,8 +230,6 @@ def duplicate_problems(inventory: Inventory) -> list[str]:
 
 def save_inventory(inventory: Inventory, path: str | Path) -> Path:
     """Write an inventory as YAML (or JSON by suffix), atomically, without empty fields."""
-    from semgest.io_utils import write_text_atomic
-
     data = inventory.model_dump(mode="json", exclude_defaults=True)
     data["gestures"] = [
         {**g, "clips": [{k: v for k, v in c.items() if v is not None} for c in g["clips"]]}

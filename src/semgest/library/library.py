@@ -10,6 +10,7 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from semgest.errors import SemgestError, printable
+from semgest.io_utils import resolve_inside
 from semgest.library.authoring import AuthoredClip, Variation, solve_clip, stroke_seconds
 from semgest.library.inventory import (
     Clip,
@@ -21,8 +22,10 @@ from semgest.library.inventory import (
     parse_inventory,
     read_document,
 )
+from semgest.motion.bvh import load_bvh
 from semgest.motion.motion import Motion
 from semgest.motion.skeleton import Skeleton
+from semgest.motion.skeletons import default_skeleton
 
 DEFAULT_LIBRARY = Path(__file__).parent / "default"
 # Folders outside a library that its clips may still name by absolute path (an imported
@@ -132,8 +135,6 @@ class Library:
     def _resolve(self, file: str) -> Path:
         """``file`` inside the library folder (or a trusted root, for an absolute path);
         anything that resolves elsewhere, through ``..`` or a symlink, is refused."""
-        from semgest.io_utils import resolve_inside
-
         if Path(file).is_absolute():
             for root in self.roots:
                 try:
@@ -152,9 +153,6 @@ class Library:
     def motion(self, gesture_id: str, variant: int | str = 0,
                skeleton: Skeleton | None = None) -> Motion:
         """The clip as a Motion: a BVH read as is, or authored keys solved on ``skeleton``."""
-        from semgest.motion.bvh import load_bvh
-        from semgest.motion.skeletons import default_skeleton
-
         gesture = self.get(gesture_id)
         index = self.variant_index(gesture.id, variant)
         clip = gesture.clips[index]

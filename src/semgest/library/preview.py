@@ -16,6 +16,8 @@ from PIL import Image, ImageDraw, ImageFont
 
 from semgest.motion.motion import Motion
 from semgest.motion.rotations import quat_mul, yaw_quat
+from semgest.render import render_frames
+from semgest.render.output import save_png
 
 FINGER_COLOURS = [(214, 64, 64), (235, 150, 40), (70, 160, 70), (60, 110, 200), (150, 80, 180)]
 CHAINS = [[f"Finger{f}", f"Finger{f}1", f"Finger{f}2"] for f in range(5)]
@@ -104,8 +106,6 @@ def preview_yaw(hands: Sequence[str]) -> float:
 def gesture_strip(motion: Motion, frames: Sequence[int], names: Sequence[str],
                   hands: Sequence[str], *, tile: int = 260) -> Image.Image:
     """Per frame: the body in a 3/4 view, then a close-up of each active hand."""
-    from semgest.render import render_frames  # heavy import, only when drawing
-
     yaw = preview_yaw(hands)
     bodies = render_frames(turned(motion, yaw), list(frames), size=(tile, tile))
     rows = []
@@ -134,8 +134,6 @@ def _stack(images: Sequence[Image.Image], vertical: bool, gap: int = 4) -> Image
 
 def save_sheet(rows: Sequence[Image.Image], path: str | Path, title: str | None = None) -> Path:
     """Rows stacked vertically into one PNG, optionally with a title line per row."""
-    from semgest.render.output import save_png
-
     sheet = _stack(rows, vertical=True)
     if title:
         ImageDraw.Draw(sheet).text((4, 2), title, fill=(0, 0, 0))

@@ -15,8 +15,11 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from tqdm import tqdm
+
 from semgest.data.readers import find_seg, read_seg_inventory, seg_label_key
 from semgest.errors import SemgestError
+from semgest.library.identifiers import assign_semantic_ids
 from semgest.library.inventory import Inventory, parse_inventory, save_inventory
 from semgest.library.strokes import StrokeResult, detect_stroke
 from semgest.motion.bvh import load_bvh
@@ -61,8 +64,6 @@ def import_seg(seg_dir: str | Path, out_dir: str | Path, *, strokes: bool = True
     """
     result = read_seg(seg_dir, strokes=strokes, progress=echo is not None)
     if ids is not None:
-        from semgest.library.identifiers import assign_semantic_ids
-
         result.inventory = assign_semantic_ids(result.inventory, ids, seed=seed)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -100,8 +101,6 @@ def read_seg(seg_dir: str | Path, *, strokes: bool = True, progress: bool = Fals
 
 def find_strokes(paths: list[Path], progress: bool = False) -> dict[Path, StrokeResult]:
     """The detected stroke of every BVH file (a fraction of a second each)."""
-    from tqdm import tqdm
-
     return {path: detect_stroke(load_bvh(path))
             for path in tqdm(paths, desc="finding strokes", unit="clip", disable=not progress)}
 

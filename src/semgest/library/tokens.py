@@ -16,11 +16,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from safetensors import safe_open
+from safetensors.numpy import save_file
+from tqdm import tqdm
 
 from semgest.cache import cache_root
 from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path
 from semgest.library.library import Library
+from semgest.library.strokes import detect_stroke
 from semgest.motion.motion import Motion
 
 STROKE_SECONDS = 1.0
@@ -99,8 +103,6 @@ class TokenLibrary:
 
     def all_tokens(self, progress: bool = False) -> list[StrokeTokens]:
         """Every clip of every gesture (encodes and caches what is missing)."""
-        from tqdm import tqdm
-
         keys = [(g.id, k) for g in self.library.gestures for k in range(len(g.clips))]
         return [self.tokens(g, k) for g, k in tqdm(keys, disable=not progress, desc="strokes")]
 
@@ -120,8 +122,6 @@ class TokenLibrary:
     def _stroke(self, gesture_id: str, index: int, motion: Motion):
         stroke = self.library.stroke(gesture_id, index)
         if stroke is None:
-            from semgest.library.strokes import detect_stroke
-
             stroke = detect_stroke(motion, seconds=self.seconds).stroke
         return stroke
 
@@ -146,8 +146,6 @@ def _crop(motion: Motion, window: tuple[float, float]) -> Motion:
 
 
 def _write_entry(path: Path, entry: StrokeTokens) -> None:
-    from safetensors.numpy import save_file
-
     # safetensors writes the raw buffer: transposed views must be made contiguous first.
     tensors = {f"{p}_codes": np.ascontiguousarray(entry.codes[p], np.int64) for p in PARTS}
     tensors |= {f"{p}_latents": np.ascontiguousarray(entry.latents[p], np.float32) for p in PARTS}
@@ -157,8 +155,6 @@ def _write_entry(path: Path, entry: StrokeTokens) -> None:
 
 
 def _read_entry(path: Path, gesture_id: str, index: int) -> StrokeTokens | None:
-    from safetensors import safe_open
-
     try:
         with safe_open(str(path), framework="numpy") as f:
             window = tuple(json.loads(f.metadata()["window"]))

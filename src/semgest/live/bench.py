@@ -10,12 +10,18 @@ from __future__ import annotations
 
 import resource
 import sys
+import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+import soundfile as sf
 
-from semgest.live.engine import SEAM_FRAMES, FramesEvent, LiveSession, SpeechEvent
+from semgest.audio.transcript import Words
+from semgest.audio.tts import iter_speech
+from semgest.eval.motion_stats import motion_statistics
+from semgest.live.engine import SEAM_FRAMES, FramesEvent, LiveSession, SpeechEvent, warm_up_live
 from semgest.live.runner import live_events
 from semgest.motion.motion import Motion
 from semgest.synth.models import load_models, warm_up
@@ -147,9 +153,6 @@ def bench(text: str, models=None, options=None, *, compare: bool = True,
 
 def warm_tts(engine: str) -> None:
     """Load the voice and run the first analysis now: they count as loading."""
-    from semgest.audio.tts import iter_speech
-    from semgest.live.engine import warm_up_live
-
     for _ in iter_speech("Hello there.", engine):
         pass
     warm_up_live()
@@ -157,14 +160,6 @@ def warm_tts(engine: str) -> None:
 
 def compare_with_batch(models, speech: list[SpeechEvent], motion: Motion, options) -> dict:
     """Wrist speed and pose variety of the streamed motion and of batch synthesis."""
-    import tempfile
-    from pathlib import Path
-
-    import soundfile as sf
-
-    from semgest.audio.transcript import Words
-    from semgest.eval.motion_stats import motion_statistics
-
     with tempfile.TemporaryDirectory() as folder:
         wav = Path(folder) / "speech.wav"
         sf.write(wav, np.concatenate([s.audio for s in speech]), speech[0].sample_rate)

@@ -29,9 +29,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import librosa
 import numpy as np
 import soundfile as sf
 
+from semgest.audio.beats import audio_beats
+from semgest.audio.features import audio_features
 from semgest.audio.io import ANALYSIS_SR
 from semgest.audio.transcript import Word, Words
 from semgest.errors import SemgestError
@@ -193,8 +196,6 @@ class LiveSession:
 
     # -- analysis and generation -----------------------------------------------------------
     def _append_audio(self, audio: np.ndarray, sample_rate: int) -> None:
-        import librosa
-
         if sample_rate != ANALYSIS_SR:
             audio = librosa.resample(audio, orig_sr=sample_rate, target_sr=ANALYSIS_SR,
                                      res_type="soxr_hq")
@@ -203,9 +204,6 @@ class LiveSession:
     def _analyse(self, new_from_s: float, final: bool) -> None:
         """Features of the steps the audio now allows, pushed to the generator; the beats
         of the audio after ``new_from_s``."""
-        from semgest.audio.beats import audio_beats
-        from semgest.audio.features import audio_features
-
         total = len(self.audio16) / ANALYSIS_SR
         last = int(np.ceil(total * self.rate - 1e-9)) if final else \
             int(np.floor(max(0.0, total - FEATURE_HOLD_S) * self.rate))
@@ -365,9 +363,6 @@ class LiveSession:
 def warm_up_live() -> None:
     """The first feature and beat analysis costs seconds (librosa's lazy set-up): pay it
     while loading."""
-    from semgest.audio.beats import audio_beats
-    from semgest.audio.features import audio_features
-
     noise = 0.05 * np.random.default_rng(0).standard_normal(ANALYSIS_SR).astype(np.float32)
     with tempfile.TemporaryDirectory(prefix="semgest-live-") as folder:
         wav = Path(folder) / "warm.wav"

@@ -29,6 +29,7 @@ import soundfile as sf
 from semgest.live.engine import FramesEvent, LiveSession, SpeechEvent
 from semgest.live.runner import live_events
 from semgest.motion.bvh import format_bvh
+from semgest.motion.gltf import glb_bytes
 from semgest.motion.motion import Motion
 from semgest.synth.options import SynthOptions
 
@@ -95,8 +96,6 @@ def rest_glb(skeleton) -> bytes:
     """The skinned character in its rest pose (one frame) as GLB: the live page drives its
     bones from the streamed rotations. Cached per skeleton (it takes a fraction of a
     second, the first call seconds)."""
-    from semgest.motion.gltf import glb_bytes
-
     key = (tuple(skeleton.names), np.asarray(skeleton.offsets).tobytes())
     if key not in _REST_GLB:
         rest = Motion(skeleton, 60.0, np.asarray(skeleton.offsets[:1], dtype=np.float64),

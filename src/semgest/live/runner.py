@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from semgest.audio.transcript import Word, Words, split_sentences
+from semgest.audio.tts import SENTENCE_PAUSE_S, iter_speech
 from semgest.errors import SemgestError
 from semgest.live.engine import LiveSession
 
@@ -65,8 +66,6 @@ def _retrieve(models, options, text: str) -> list:
 
 def _speak(text: str, engine: str):
     """One sentence: audio, rate and words (several TTS pieces joined with its pause)."""
-    from semgest.audio.tts import SENTENCE_PAUSE_S, iter_speech
-
     audio, words, rate = [], [], None
     t = 0.0
     for i, piece in enumerate(iter_speech(text, engine)):
@@ -96,8 +95,6 @@ def live_events(models, text_or_lines: str | Iterable[str], options, *,
                 tts_engine: str = "auto", record_seams: bool = False) -> Iterator:
     """Speech and frame events for ``text_or_lines`` as our TTS speaks it (with
     ``record_seams``, the session keeps the seamless frames around each boundary)."""
-    from semgest.audio.tts import SENTENCE_PAUSE_S
-
     lines = [text_or_lines] if isinstance(text_or_lines, str) else text_or_lines
     stop = threading.Event()
     spoken: queue.Queue = queue.Queue(maxsize=4)  # bounded: memory stays bounded

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from safetensors.numpy import load_file, save_file
 
 from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path
@@ -156,16 +157,12 @@ class FeatureStats:
         return features * self.std + self.mean
 
     def save(self, path: str | Path) -> None:
-        from safetensors.numpy import save_file
-
         tensors = {"mean": self.mean.astype(np.float64), "std": self.std.astype(np.float64)}
         with atomic_path(path) as tmp:
             save_file(tensors, str(tmp), metadata={"format": "semgest.feature_stats.v1"})
 
     @classmethod
     def load(cls, path: str | Path) -> FeatureStats:
-        from safetensors.numpy import load_file
-
         path = Path(path)
         if not path.is_file():
             raise SemgestError("feature statistics file not found", path)

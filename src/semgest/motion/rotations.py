@@ -18,6 +18,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+import torch
 from scipy.spatial.transform import Rotation
 
 __all__ = [
@@ -179,8 +180,6 @@ def sixd_to_matrix(sixd: np.ndarray) -> np.ndarray:
 
 def sixd_to_matrix_torch(sixd):
     """Differentiable 6D -> matrix for losses (``torch.Tensor [..., 6]`` -> ``[..., 3, 3]``)."""
-    import torch
-
     a, b = sixd[..., :3], sixd[..., 3:]
     x = torch.nn.functional.normalize(a, dim=-1)
     y = torch.nn.functional.normalize(b - (x * b).sum(-1, keepdim=True) * x, dim=-1)

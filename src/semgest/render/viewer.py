@@ -29,6 +29,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import imageio_ffmpeg
 import numpy as np
 
 from semgest.errors import SemgestError
@@ -354,8 +355,6 @@ def _write_wav(path: Path, samples: np.ndarray, rate: int) -> Path:
 
 def ffmpeg_binary() -> str | None:
     try:
-        import imageio_ffmpeg
-
         return imageio_ffmpeg.get_ffmpeg_exe()
     except Exception:  # not installed, or no binary for this platform
         return shutil.which("ffmpeg")

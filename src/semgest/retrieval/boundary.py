@@ -25,10 +25,12 @@ answer shown and parsed is the paper's ``(ID LABEL)``.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from dataclasses import dataclass, field
 
 import torch
+from transformers import DynamicCache
 
 from semgest.errors import SemgestError
 from semgest.retrieval.constrained import (
@@ -183,8 +185,6 @@ class BoundaryDecoder(PrefixedDecoder):
     def __init__(self, model, tokenizer, catalog: Catalog, prefix_text: str, *,
                  fmt: str = "paper", bias: float = 0.0, prefix_context=None,
                  batch_size: int = 8, radius: int = 1, weight: float = 0.0):
-        import contextlib
-
         self.model, self.tokenizer, self.catalog = model, tokenizer, catalog
         self.lm = unwrap(model)
         self.prefix_text, self.fmt, self.bias = prefix_text, fmt, bias
@@ -198,8 +198,6 @@ class BoundaryDecoder(PrefixedDecoder):
 
     def prefix_kv(self):
         if self._prefix_kv is None:
-            from transformers import DynamicCache
-
             cache = DynamicCache()
             with torch.no_grad(), self.prefix_context():
                 self.lm.model(input_ids=torch.tensor([self.prefix_ids()]),

@@ -22,6 +22,7 @@ import time
 from dataclasses import dataclass, field
 
 import torch
+from transformers import DynamicCache
 
 from semgest.errors import SemgestError
 from semgest.retrieval.task import (
@@ -75,8 +76,6 @@ def truncate(cache, length: int) -> None:
 
 def fresh_cache(prefix_kv, batch: int = 1):
     """A new cache holding the prefix state (the stored tensors are never mutated)."""
-    from transformers import DynamicCache
-
     if batch == 1:
         return DynamicCache(ddp_cache_data=prefix_kv)
     return DynamicCache(ddp_cache_data=[(k.expand(batch, -1, -1, -1),
@@ -142,8 +141,6 @@ class ConstrainedDecoder(PrefixedDecoder):
 
     def prefix_kv(self):
         if self._prefix_kv is None:
-            from transformers import DynamicCache
-
             cache = DynamicCache()
             with self.prefix_context():
                 self._feed(self.prefix_ids(), cache)

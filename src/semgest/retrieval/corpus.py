@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from semgest.errors import SemgestError
+from semgest.library.embedding import embed_texts, gesture_text
+from semgest.library.seg_import import read_seg
 
 CORPUS_PATH = Path(__file__).parent / "data" / "corpus.jsonl"
 SPLITS = ("train", "dev", "test")
@@ -103,8 +106,6 @@ def library_examples(gestures, split: str | None = "train") -> list[Example]:
 
 def _trigger_words(examples: list[Example], gestures) -> list[int]:
     """The content word of each sentence nearest in meaning to its gesture."""
-    from semgest.library.embedding import embed_texts, gesture_text
-
     candidates = [_content_words(e.words) for e in examples]
     vocab = sorted({_bare(e.words[i]) for e, c in zip(examples, candidates, strict=True)
                     for i in c})
@@ -155,10 +156,6 @@ def _fitting_corpus(path: str | Path | None, ids: set[str]) -> list[Example] | N
 
 def seg_library(seg_dir: str | Path | None = None):
     """The imported SeG inventory (``../shared/data/seg`` by default), clips unchecked."""
-    import os
-
-    from semgest.library.seg_import import read_seg
-
     if seg_dir is None:
         shared = Path(os.environ.get("SEMGEST_SHARED_DATA",
                                      Path(__file__).resolve().parents[4] / "shared" / "data"))

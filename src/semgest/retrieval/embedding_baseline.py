@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from semgest.library.embedding import embed_texts
 from semgest.retrieval.scoring import placement_counts
 from semgest.retrieval.task import Placement, catalog_from_library, format_answer
 from semgest.retrieval.types import Retrieved
@@ -23,8 +24,6 @@ DEFAULT_THRESHOLD = 0.55
 class EmbeddingRetriever:
     def __init__(self, library, threshold: float | None = None, width: int = 3,
                  spacing: int = 3):
-        from semgest.library.embedding import embed_texts
-
         self.library, self.width, self.spacing = library, width, spacing
         self.threshold = DEFAULT_THRESHOLD if threshold is None else threshold
         self.catalog = catalog_from_library(library)
@@ -40,8 +39,6 @@ class EmbeddingRetriever:
 
     def similarities(self, words: list[str]) -> np.ndarray:
         """``[words, gestures]``: best cosine between each word's phrase and each gesture."""
-        from semgest.library.embedding import embed_texts
-
         half = self.width // 2
         phrases = [" ".join(words[max(0, i - half):i + half + 1]) for i in range(len(words))]
         sims = embed_texts(phrases) @ self.vectors.T  # [words, texts]

@@ -23,6 +23,10 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import torch
+from peft import LoraConfig, PeftModel, get_peft_model
+from safetensors.torch import load_file, save_file
+from tqdm import tqdm
+from transformers import DynamicCache
 
 from semgest.errors import SemgestError
 from semgest.io_utils import write_text_atomic
@@ -227,8 +231,6 @@ def decision_loss(model, prefix_kv, group, lower=None, start: int = 0) -> torch.
 
 def base_prefix_kv(model, tokenizer, catalog: Catalog):
     """The instruction prefix's KV state from the base model (adapter off)."""
-    from transformers import DynamicCache
-
     ids = torch.tensor([tokenizer.encode(prompt_prefix(catalog), add_special_tokens=False)])
     cache = DynamicCache()
     with torch.no_grad(), model.disable_adapter():
@@ -240,9 +242,6 @@ def train_lora(model, tokenizer, catalog: Catalog, examples: list[Example], out_
                config: TrainConfig | None = None, progress: bool = True,
                extra_state: dict | None = None) -> dict:
     """Fine-tune ``model`` (a plain causal LM) with LoRA; returns the final state dict."""
-    from peft import LoraConfig, PeftModel, get_peft_model
-    from tqdm import tqdm
-
     config = config or TrainConfig()
     out_dir = Path(out_dir)
     state = _read_state(out_dir)
@@ -348,8 +347,6 @@ def _checkpoint(model, out_dir: Path, state: dict, config: TrainConfig, extra: d
 
 def _cast_adapter(path: Path, dtype) -> None:
     """Rewrite the adapter's tensors in ``dtype`` (half the size; loaded back as float32)."""
-    from safetensors.torch import load_file, save_file
-
     tensors = {k: v.to(dtype).contiguous() for k, v in load_file(str(path)).items()}
     tmp = path.with_suffix(".part")
     save_file(tensors, str(tmp), metadata={"format": "pt"})

@@ -22,10 +22,22 @@ import shutil
 import tempfile
 import warnings
 from functools import lru_cache
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+import torch
+import transformers
+from peft import PeftModel
+from safetensors import safe_open
+from safetensors.torch import load_file, save_file
+from transformers import AutoConfig, AutoModelForCausalLM, AutoTokenizer
+from transformers.initialization import no_init_weights
+
 from semgest.cache import cache_root
+from semgest.config_io import read_json_file
 from semgest.errors import SemgestError
+from semgest.io_utils import atomic_path, resolve_inside, write_text_atomic
+from semgest.threads import ensure_threads
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 os.environ.setdefault("TRANSFORMERS_OFFLINE", "1")
@@ -87,8 +99,6 @@ def _sha256_memo(path: str, size: int, mtime_ns: int) -> str:
 
 
 def _remember_sha(memo: Path, entries: list[dict]) -> None:
-    from semgest.io_utils import write_text_atomic
-
     with contextlib.suppress(OSError):  # a read-only cache only costs the hash next time
         write_text_atomic(memo, json.dumps(entries[-8:], indent=1))
 
@@ -97,8 +107,6 @@ def load_base():
     """``(model, tokenizer)``: SmolLM2 in float32, eval mode, from the cache if present.
     Decoding is many small forwards: it runs with the configured threads (one by default,
     :mod:`semgest.threads`)."""
-    from semgest.threads import ensure_threads
-
     ensure_threads()
     folder = cache_dir()
     if not all((folder / name).is_file() for name in CACHE_FILES):
@@ -110,11 +118,6 @@ def load_folder(folder: Path):
     """The model built from its config with initialisation skipped, then given the saved
     tensors: the same weights and buffers as ``from_pretrained``, whose per-tensor
     renaming machinery costs about a second more for these 272 tensors."""
-    import torch
-    from safetensors.torch import load_file
-    from transformers import AutoConfig, AutoModelForCausalLM, AutoTokenizer
-    from transformers.initialization import no_init_weights
-
     tokenizer = AutoTokenizer.from_pretrained(folder, local_files_only=True)
     config = AutoConfig.from_pretrained(folder, local_files_only=True)
     with no_init_weights():
@@ -133,10 +136,6 @@ def load_folder(folder: Path):
 def convert_gguf(gguf: Path, folder: Path) -> None:
     """De-quantise ``gguf`` once and write safetensors + config + tokenizer into ``folder``
     (built beside it, renamed into place, so a broken run leaves no half cache)."""
-    import torch
-    from safetensors.torch import save_file
-    from transformers import AutoModelForCausalLM, AutoTokenizer
-
     tokenizer = AutoTokenizer.from_pretrained(gguf.parent, gguf_file=gguf.name,
                                               local_files_only=True)
     model = AutoModelForCausalLM.from_pretrained(gguf.parent, gguf_file=gguf.name,
@@ -185,8 +184,6 @@ def adapter_fingerprint(adapter_dir: Path) -> str:
 
 
 def library_versions(*names: str) -> dict[str, str]:
-    from importlib.metadata import PackageNotFoundError, version
-
     found = {}
     for name in names:
         try:
@@ -213,8 +210,6 @@ def read_tensors(path: Path, key: str):
     if not derived_caching() or not path.is_file():
         return None
     try:
-        from safetensors import safe_open
-
         with safe_open(str(path), framework="pt") as f:
             stored = (f.metadata() or {}).get("key")
             if stored != key:
@@ -232,9 +227,6 @@ def write_tensors(path: Path, tensors: dict, key: str) -> None:
     cache that cannot be written only costs the computation next time."""
     if not derived_caching():
         return
-    from safetensors.torch import save_file
-
-    from semgest.io_utils import atomic_path
 
     try:
         with atomic_path(path) as tmp:
@@ -255,9 +247,6 @@ def prune(folder: Path, keep: int) -> None:
 def stack_versions(*extra: str) -> dict[str, str]:
     """The versions the derived results depend on: torch and transformers (the model's
     arithmetic), plus ``extra`` packages."""
-    import torch
-    import transformers
-
     return {"torch": torch.__version__, "transformers": transformers.__version__,
             **library_versions(*extra)}
 
@@ -304,8 +293,6 @@ def kv_tensors(kv) -> dict:
 def kv_from_tensors(tensors, config, length: int, path: Path):
     """The ``[(keys, values)]`` per layer of a cached file, or None (with a warning) when
     it does not hold one ``[1, heads, length, dim]`` finite pair per layer."""
-    import torch
-
     if tensors is None:
         return None
     layers = config.num_hidden_layers
@@ -338,7 +325,6 @@ def merged_model(model, adapter_dir: Path, base_folder: Path | None):
         path = derived_path("merged", key)
         if apply_overlay(model, read_tensors(path, key), path):
             return model.requires_grad_(False)  # as peft leaves a merged model
-    from peft import PeftModel
 
     try:  # a checked local folder: peft reads its two files and never asks a hub
         merged = PeftModel.from_pretrained(model, str(adapter_dir)).eval().merge_and_unload()
@@ -364,9 +350,6 @@ def check_adapter_folder(adapter_dir) -> Path:
     peft can read without a hub or a pickle: ``adapter_config.json`` (a LoRA config of a
     sane rank) and a complete, finite ``adapter_model.safetensors`` inside the folder.
     Every problem, including pickle-only weights, is a :class:`SemgestError`."""
-    from semgest.config_io import read_json_file
-    from semgest.io_utils import resolve_inside
-
     folder = Path(adapter_dir)
     if not folder.is_dir():
         raise SemgestError("adapter folder not found (adapters load from a local folder "
@@ -412,9 +395,6 @@ def _check_lora_config(config, path: Path) -> None:
 
 def _check_adapter_weights(resolved: Path, shown: Path) -> None:
     """The safetensors file is complete (its header fits the file) and finite."""
-    import torch
-    from safetensors import safe_open
-
     size = resolved.stat().st_size
     if size > MAX_ADAPTER_BYTES:
         raise SemgestError(f"is {size} bytes, larger than any LoRA adapter", shown)
@@ -436,9 +416,6 @@ def _check_adapter_weights(resolved: Path, shown: Path) -> None:
 def changed_tensors(model, base_file: Path) -> dict | None:
     """The tensors of ``model`` that differ from the base weights in ``base_file``; None
     when ``model`` has tensors the base file cannot name (other than a tied head)."""
-    import torch
-    from safetensors.torch import load_file
-
     base = load_file(str(base_file))
     state = model.state_dict()
     tied = {"lm_head.weight"} if model.config.tie_word_embeddings else set()
@@ -450,8 +427,6 @@ def changed_tensors(model, base_file: Path) -> dict | None:
 def apply_overlay(model, overlay: dict | None, path: Path) -> bool:
     """Copy the cached merged tensors into ``model``; False (nothing changed) when there
     is no overlay or it does not fit the model."""
-    import torch
-
     if overlay is None:
         return False
     state = model.state_dict()

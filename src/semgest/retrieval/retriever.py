@@ -19,8 +19,15 @@ import numpy as np
 
 from semgest.errors import SemgestError
 from semgest.io_utils import write_text_atomic
+from semgest.library import identifiers, load_library
+from semgest.library.embedding import embed_texts
+from semgest.library.identifiers import assign_semantic_ids, gesture_texts
+from semgest.library.library import is_default_library
+from semgest.retrieval.boundary import BoundaryDecoder, calibrate
+from semgest.retrieval.constrained import ConstrainedDecoder
 from semgest.retrieval.corpus import examples_for
 from semgest.retrieval.embedding_baseline import EmbeddingRetriever
+from semgest.retrieval.finetune import STATE_FILE, TrainConfig, read_adapter_state, train_lora
 from semgest.retrieval.local import (
     cache_dir,
     cached_prefix_kv,
@@ -47,8 +54,6 @@ BACKENDS = ("local", "openai", "embedding")
 
 def resolve_library(library=None):
     """A loaded library from a path, a Library, or the default."""
-    from semgest.library import load_library
-
     if library is None or isinstance(library, str | Path):
         return load_library(library, check_clips=False)
     return library
@@ -114,9 +119,6 @@ class LocalRetriever:
             self.decoder.model = self.decoder.lm = merged
 
     def _decoder(self, model, tokenizer, prefix: str, fmt: str, density: float, rescore: bool):
-        from semgest.retrieval.boundary import BoundaryDecoder
-        from semgest.retrieval.constrained import ConstrainedDecoder
-
         if self.kind == "boundary":
             return BoundaryDecoder(model, tokenizer, self.catalog, prefix, fmt=fmt,
                                    bias=self.offset + density, weight=self.weight)
@@ -134,8 +136,6 @@ class LocalRetriever:
         the bias with the best placement F1, the sequential one the bias whose density
         matches the reference. Returns it (the user's ``density`` still adds on top)."""
         if self.kind == "boundary":
-            from semgest.retrieval.boundary import calibrate
-
             scored = self.decoder.score_many([e.text for e in examples], top_fraction=0.3)
             self.offset, self.weight, self.dev_f1 = calibrate(
                 scored, [e.gestures for e in examples], self.decoder.radius)
@@ -161,8 +161,6 @@ class LocalRetriever:
 
     def retrieve_free(self, text: str, max_new_tokens: int | None = None) -> Retrieved:
         """Unconstrained ``generate`` (for the comparison), parsed and repaired."""
-        from semgest.retrieval.constrained import ConstrainedDecoder
-
         free = self.decoder
         if not isinstance(free, ConstrainedDecoder):
             free = ConstrainedDecoder(self.decoder.model, self.decoder.tokenizer, self.catalog,
@@ -177,8 +175,6 @@ class LocalRetriever:
 def calibrate_adapter(library, model_dir, *, corpus_path=None) -> dict:
     """Fit a fine-tuned adapter's density threshold on the dev split and store it (``bias``
     and ``dev_f1`` in its ``retriever.json``); returns the updated state."""
-    from semgest.retrieval.finetune import STATE_FILE
-
     lib = resolve_library(library)
     retriever = LocalRetriever(lib, "finetuned", model_dir)
     retriever.offset = 0.0
@@ -195,8 +191,6 @@ def default_adapter_dir() -> Path | None:
 
 
 def _adapter_state(model_dir) -> dict:
-    from semgest.retrieval.finetune import read_adapter_state
-
     if model_dir is None:
         raise SemgestError("--mode finetuned needs --model DIR (from semgest train retriever)")
     # A damaged, pickled or hub-named adapter fails here, before the LLM loads.
@@ -207,9 +201,6 @@ def cached_catalog(library, scheme: str = "semantic") -> Catalog:
     """:func:`~semgest.retrieval.task.catalog_from_library`, with the semantic identifiers
     (constrained k-means over the gestures' embeddings, seconds for 106 gestures) read from
     the disk cache when the same embeddings, code and library versions made them before."""
-    from semgest.library.embedding import embed_texts
-    from semgest.library.identifiers import assign_semantic_ids, gesture_texts
-
     inventory = getattr(library, "inventory", library)
     gestures = inventory.gestures
     if scheme != "semantic" or not derived_caching() or \
@@ -230,8 +221,6 @@ def cached_catalog(library, scheme: str = "semantic") -> Catalog:
 def _catalog_cache(gestures, embeddings) -> tuple[Path, str]:
     """Where the identifiers are cached, and their key: the gesture ids in order, the
     embeddings' bytes, the identifier code's source, the clustering libraries' versions."""
-    from semgest.library import identifiers
-
     vectors = hashlib.sha256(np.ascontiguousarray(embeddings, dtype=np.float32)).hexdigest()
     source = hashlib.sha256(Path(identifiers.__file__).read_bytes()).hexdigest()
     key = fingerprint("catalog-v1", {"seed": 0}, [g.id for g in gestures], vectors, source,
@@ -264,8 +253,6 @@ def default_mode(backend: str, library=None, model_dir=None) -> str:
     """The mode when none is asked for: the local backend's best, ``finetuned``, when an
     adapter is given or the packaged one fits (the default library), else ``few``; remote
     chat models start zero-shot."""
-    from semgest.library.library import is_default_library
-
     if backend != "local":
         return "zero"
     if model_dir is not None or (is_default_library(library)
@@ -301,8 +288,6 @@ def train_retriever(library=None, out_dir="runs/retriever", *, max_minutes: floa
     """``semgest train retriever``: LoRA-fine-tune SmolLM2 on the library's training split
     (its corpus + example sentences); resumes from ``out_dir`` if a run is there.
     Returns the final state (step, losses, finished)."""
-    from semgest.retrieval.finetune import TrainConfig, train_lora
-
     given = {"epochs": epochs, "max_minutes": max_minutes}  # None: TrainConfig's default
     config = {**{k: v for k, v in given.items() if v is not None}, **config}
     lib = resolve_library(library)

@@ -18,6 +18,7 @@ import re
 from dataclasses import dataclass, field
 
 from semgest.errors import SemgestError
+from semgest.library.identifiers import assign_semantic_ids
 
 SYSTEM_HEADER = (
     "You annotate speech transcripts with co-speech gestures. Repeat the transcript "
@@ -62,8 +63,6 @@ class Catalog:
 def catalog_from_library(library, scheme: str = "semantic", seed: int = 0) -> Catalog:
     """A :class:`Catalog` of a loaded library (or inventory); identifiers are assigned
     under ``scheme`` when the gestures carry none (or when the naive ablation is asked)."""
-    from semgest.library.identifiers import assign_semantic_ids
-
     inventory = getattr(library, "inventory", library)
     if scheme == "naive" or any(g.semantic_id is None for g in inventory.gestures):
         inventory = assign_semantic_ids(inventory, scheme, seed=seed)

@@ -33,9 +33,13 @@ from starlette.datastructures import FormData, UploadFile
 from starlette.exceptions import HTTPException
 
 import semgest
+from semgest.api import Synthesizer
 from semgest.audio.io import audio_info
 from semgest.audio.transcript import read_transcript
+from semgest.audio.tts import synthesize as speak
 from semgest.errors import SemgestError
+from semgest.live.output import live_messages, rest_glb
+from semgest.render.viewer import three_bundle
 from semgest.serve.jobs import (
     RESULT_FILES,
     Job,
@@ -179,8 +183,6 @@ def _add_live_routes(app: FastAPI, live: LiveSource | None, live_character: Live
 
     @app.get("/api/live/three.js", include_in_schema=False)
     async def live_three() -> Response:
-        from semgest.render.viewer import three_bundle
-
         return Response(three_bundle(), media_type="text/javascript",
                         headers={"Cache-Control": "max-age=86400"})
 
@@ -384,8 +386,6 @@ def _add_error_handlers(app: FastAPI) -> None:
 
 # -- serving ----------------------------------------------------------------------------------
 def _default_speaker(text: str, wav_path: Path):
-    from semgest.audio.tts import synthesize as speak  # piper loads on first use only
-
     return speak(text, wav_path)
 
 
@@ -423,19 +423,13 @@ def run(host: str = "127.0.0.1", port: int = 8000, results_dir: str | Path = "se
     until interrupted. Listens on localhost unless ``host`` says otherwise."""
     @load_once  # one set of models for the jobs and the live stream
     def load_synthesizer():
-        from semgest.api import Synthesizer  # the heavy import happens in the worker thread
-
         return Synthesizer.load(model, library)
 
     def live(text: str):
-        from semgest.live.output import live_messages
-
         synthesizer = load_synthesizer()
         return live_messages(synthesizer.models, text, synthesizer.options)
 
     def live_character() -> bytes:
-        from semgest.live.output import rest_glb
-
         return rest_glb(load_synthesizer().models.tokenizer.skeleton)
 
     if not is_loopback(host):

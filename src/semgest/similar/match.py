@@ -15,6 +15,7 @@ tokenizer's fingerprint and each file's size and modification time.
 from __future__ import annotations
 
 import hashlib
+import shutil
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -22,12 +23,24 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
+from safetensors import safe_open
+from safetensors.numpy import save_file
+from tqdm import tqdm
 
 from semgest.cache import cache_root
+from semgest.data import open_dataset
 from semgest.errors import SemgestError
-from semgest.library.library import Library
+from semgest.io_utils import atomic_path
+from semgest.library.inventory import INVENTORY_NAMES, Clip, save_inventory
+from semgest.library.library import Library, default_library_path, is_default_library, load_library
+from semgest.library.strokes import detect_stroke
 from semgest.library.tokens import STROKE_SECONDS, stroke_window, tokenizer_fingerprint
+from semgest.motion.bvh import save_bvh
+from semgest.motion.files import load_motion
 from semgest.motion.motion import Motion
+from semgest.motion.retarget import to_default
+from semgest.motion.skeletons import default_skeleton
 
 PARTS = ("body", "hands")
 CACHE_VERSION = 1  # bump when what a cached base entry holds changes
@@ -115,7 +128,6 @@ def on_tokenizer_skeleton(tokenizer, motion: Motion) -> Motion:
     joint names (SeG and our own motion do)."""
     if motion.skeleton.names == tokenizer.skeleton.names:
         return motion
-    from semgest.motion.retarget import to_default
 
     return to_default(motion)
 
@@ -141,8 +153,6 @@ def encode_long(tokenizer, motion: Motion, chunk_tokens: int = CHUNK_TOKENS
     is then cut off, so the latents equal encoding the whole motion in one pass (whose
     attention mask would need memory quadratic in the length).
     """
-    import torch
-
     d = tokenizer.config.downsample
     feats, _ = tokenizer.normalized_features(motion)
     feats = tokenizer.pad(feats)
@@ -170,10 +180,6 @@ def encode_base(tokenizer, spec: str, *, cache_dir: str | Path | None = None,
     ``cache_dir`` (None: no cache) keeps each file's latents, keyed by the tokenizer's
     fingerprint and the file's path, size and modification time.
     """
-    from tqdm import tqdm
-
-    from semgest.data import open_dataset
-
     dataset = open_dataset(spec)  # raises SemgestError naming a bad spec or folder
     fingerprint = tokenizer_fingerprint(tokenizer)
     sources = dataset.sources[:limit] if limit else dataset.sources
@@ -210,10 +216,6 @@ def _cache_name(path: Path) -> str:
 
 
 def _write_entry(path: Path, entry: EncodedMotion) -> None:
-    from safetensors.numpy import save_file
-
-    from semgest.io_utils import atomic_path
-
     tensors = {p: np.ascontiguousarray(entry.latents[p], np.float32) for p in PARTS}
     meta = {"file": entry.file, "name": entry.name, "token_rate": repr(entry.token_rate),
             "seconds": repr(entry.seconds)}
@@ -222,8 +224,6 @@ def _write_entry(path: Path, entry: EncodedMotion) -> None:
 
 
 def _read_entry(path: Path, meta: dict) -> EncodedMotion | None:
-    from safetensors import safe_open
-
     try:
         with safe_open(str(path), framework="numpy") as f:
             info = f.metadata()
@@ -259,8 +259,6 @@ def gesture_query(tokenizer, library: Library, gesture_id: str, variant: int | s
     motion = on_tokenizer_skeleton(tokenizer, library.motion(gesture.id, index))
     stroke = library.stroke(gesture.id, index)
     if stroke is None:
-        from semgest.library.strokes import detect_stroke
-
         stroke = detect_stroke(motion, seconds=seconds).stroke
     window = stroke_window(stroke, motion.seconds, seconds)
     d, fps = tokenizer.config.downsample, tokenizer.config.fps
@@ -440,13 +438,6 @@ def add_matches_as_variants(library_dir: str | Path, gesture_id: str, matches: S
     window plus up to ``margin_s`` of motion either side, and records the window as its
     stroke; a window already added (same file and times) is skipped.
     """
-    from semgest.library.inventory import INVENTORY_NAMES, Clip, save_inventory
-    from semgest.library.library import default_library_path, is_default_library, load_library
-    from semgest.motion.bvh import save_bvh
-    from semgest.motion.files import load_motion
-    from semgest.motion.retarget import to_default
-    from semgest.motion.skeletons import default_skeleton
-
     folder = Path(library_dir)
     if is_default_library(folder) or default_library_path().resolve() in folder.resolve().parents:
         raise SemgestError("the shipped default library is not changed in place; give a "
@@ -502,10 +493,6 @@ def _fresh_name(prefix: str, used: set[str]) -> str:
 def copy_library(source: str | Path | Library | None, folder: Path) -> Path:
     """Copy a library's inventory and the files its clips name relatively into ``folder``
     (absolute clip paths are kept as they are). Returns the new inventory file."""
-    import shutil
-
-    from semgest.library.library import load_library
-
     library = source if isinstance(source, Library) else load_library(source, check_clips=False)
     folder.mkdir(parents=True, exist_ok=True)
     for gesture in library.gestures:

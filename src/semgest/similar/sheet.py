@@ -9,6 +9,10 @@ from PIL import Image
 
 from semgest.errors import SemgestError
 from semgest.motion.motion import Motion
+from semgest.render import render_frames
+from semgest.render.output import save_png
+from semgest.render.overlay import draw_label
+from semgest.render.style import DEFAULT_STYLE
 from semgest.similar.match import Match
 from semgest.similar.vision import load_window_motion, window_frames
 
@@ -19,10 +23,6 @@ Row = tuple[Motion, float, float, str]  # motion, window start and end (s), labe
 def window_strip(motion: Motion, start_s: float, end_s: float, label: str, frames: int = 5,
                  tile: int = 180) -> Image.Image:
     """``frames`` tiles spread over the window, side by side; the label on the first."""
-    from semgest.render import render_frames
-    from semgest.render.overlay import draw_label
-    from semgest.render.style import DEFAULT_STYLE
-
     picks = window_frames(motion, start_s, end_s, frames)
     part = motion.slice(picks[0], picks[-1] + 1)
     tiles = render_frames(part, [f - picks[0] for f in picks], size=(tile, tile))
@@ -36,8 +36,6 @@ def window_strip(motion: Motion, start_s: float, end_s: float, label: str, frame
 def render_rows(rows: Sequence[Row], path: str | Path, *, frames: int = 5, tile: int = 180
                 ) -> Path:
     """Stack one strip per row into a PNG at ``path``."""
-    from semgest.render.output import save_png
-
     if not rows:
         raise SemgestError("nothing to put on the contact sheet")
     strips = [window_strip(m, s, e, label, frames, tile) for m, s, e, label in rows]

@@ -24,12 +24,17 @@ import urllib.error
 import urllib.request
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from semgest.errors import SemgestError
 from semgest.library.inventory import Gesture
+from semgest.motion.files import load_motion
 from semgest.motion.motion import Motion
+from semgest.motion.retarget import to_default
+from semgest.motion.skeletons import default_skeleton
+from semgest.render import render_frames
 from semgest.similar.match import Match
 
 URL_VARIABLE = "SEMGEST_VISION_URL"
@@ -127,8 +132,6 @@ class VisionFilter:
     def render(self, motion: Motion, start_s: float, end_s: float) -> list:
         """The frames sent for one window (the window is cut out first, so a long motion
         costs no more than a short one)."""
-        from semgest.render import render_frames
-
         frames = window_frames(motion, start_s, end_s, self.frames)
         part = motion.slice(frames[0], frames[-1] + 1)
         return render_frames(part, [f - frames[0] for f in frames], size=self.size)
@@ -202,12 +205,6 @@ class VisionFilter:
 
 def load_window_motion(match: Match) -> Motion:
     """The motion of a match's file, on the default skeleton (for rendering)."""
-    from pathlib import Path
-
-    from semgest.motion.files import load_motion
-    from semgest.motion.retarget import to_default
-    from semgest.motion.skeletons import default_skeleton
-
     path = Path(match.file)
     if not path.is_file():
         raise SemgestError("the matched motion file is not there", path)

@@ -8,6 +8,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+# librosa loads its submodules lazily, on the first feature call: load them with this module
+import librosa.feature
+import librosa.onset  # noqa: F401
 import numpy as np
 
 from semgest.errors import SemgestError
@@ -105,10 +108,6 @@ def warm_up(models: Models, options: SynthOptions, *, retrieval: bool = True) ->
     """Pay the one-time costs before synthesis, so that they count as loading: the LLM and
     its adapter (with ``retrieval``), librosa's lazy imports (seconds of scipy.signal) and
     the first calls of the generator, tokenizer and retriever (kernel set-up, einx traces)."""
-    # librosa loads its submodules lazily, on the first feature call: load them now.
-    import librosa.feature
-    import librosa.onset  # noqa: F401
-
     steps = np.zeros((2, models.generator.config.audio_dim), dtype=np.float32)
     models.tokenizer.latents(models.generator.generate(steps, seed=0))
     if retrieval:

@@ -18,10 +18,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
+from semgest.data import open_dataset
 from semgest.errors import SemgestError
 from semgest.motion.motion import Motion
 from semgest.motion.rotations import quat_angle_deg
+from semgest.render import even_frames, render_contact_sheet, render_video
 from semgest.tokenizer.model import PARTS
 from semgest.tokenizer.tokenizer import GestureTokenizer, read_config
 from semgest.tokenizer.upkeep import windows_dead_fraction
@@ -134,8 +137,6 @@ def split_names(model_dir: Path, split: str) -> set[str] | None:
 
 
 def clips_of_split(data: str, names: set[str] | None, max_clips: int | None) -> Iterator:
-    from semgest.data import open_dataset
-
     dataset = open_dataset(data)
     sources = [s for s in dataset.sources if names is None or s.meta.get("name") in names]
     if not sources:
@@ -153,8 +154,6 @@ def evaluate_tokenizer(
     CLI: ``semgest eval tokenizer --model DIR --data SPEC [--split dev] --json`` maps to
     ``evaluate_tokenizer(DIR, SPEC, split)``; print ``json.dumps`` of the result.
     """
-    from tqdm import tqdm
-
     model = Path(model)
     tok = GestureTokenizer.from_pretrained(model)
     metrics = Metrics(tok.config.codebooks, tok.config.codebook_size)
@@ -189,8 +188,6 @@ def training_dead_codes(tok: GestureTokenizer) -> dict[str, list[float]]:
 def render_comparison(model: str | Path, motion: Motion, png: str | Path,
                       video: str | Path | None = None, frames: int = 12) -> Path:
     """Contact sheet (and optionally an MP4) of ground truth beside its reconstruction."""
-    from semgest.render import even_frames, render_contact_sheet, render_video
-
     tok = GestureTokenizer.from_pretrained(model)
     gt = motion.resample(tok.config.fps)
     rec = tok.reconstruct(gt)

@@ -11,7 +11,9 @@ from typing import Any
 
 import numpy as np
 import torch
+from safetensors.numpy import load_file, save_file
 
+from semgest.data import open_dataset
 from semgest.errors import SemgestError
 from semgest.io_utils import atomic_path, write_text_atomic
 from semgest.motion.features import FeatureStats, motion_to_features
@@ -48,13 +50,10 @@ __all__ = ["CACHE_FILE", "LOG_FILE", "SPLIT_FILE", "CodeUsage", "TokenizerTask",
 def load_clip_features(data: str, fps: float, max_clips: int | None, cache: Path | None
                        ) -> tuple[dict[str, np.ndarray], Skeleton]:
     """Raw features ``[T, F]`` of every clip by name (cached: parsing BVH takes a while)."""
-    from safetensors.numpy import load_file, save_file
-
     if cache is not None and cache.is_file():
         meta = json.loads((cache.with_suffix(".json")).read_text(encoding="utf-8"))
         if meta["data"] == data and meta["fps"] == fps and meta["max_clips"] == max_clips:
             return dict(load_file(str(cache))), skeleton_from_json(meta["skeleton"])
-    from semgest.data import open_dataset
 
     dataset = open_dataset(data)
     sources = dataset.sources[:max_clips] if max_clips else dataset.sources

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from safetensors.torch import load_file, save_file
 
 from semgest.errors import SemgestError
 from semgest.io_utils import write_text_atomic
@@ -58,8 +59,6 @@ def save_checkpoint(out_dir: Path, write_model: Callable[[Path], None],
     """The checkpoint of ``state`` in ``out_dir/checkpoint``; ``write_model(folder)`` saves
     the task's model files into it."""
     def write(folder: Path) -> None:
-        from safetensors.torch import save_file
-
         write_model(folder)
         tensors, scalars = optimizer_to_safetensors(opt)
         tensors.update(rng_tensors())
@@ -128,8 +127,6 @@ def _read_trainer(path: Path) -> dict[str, Any]:
 
 
 def _read_tensors(path: Path) -> dict[str, torch.Tensor]:
-    from safetensors.torch import load_file
-
     try:
         return load_file(str(path))
     except Exception as exc:  # safetensors raises its own types on damaged files

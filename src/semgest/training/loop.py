@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from tqdm import tqdm
 
 from semgest.training.checkpoint import (
     TrainState,
@@ -125,8 +126,6 @@ def run_training(task: TrainTask, out_dir: str | Path, *, resume: bool = False,
 
 def _loop(task: TrainTask, opt: torch.optim.Optimizer, state: TrainState, deadline: Deadline,
           show: bool) -> None:
-    from tqdm import tqdm
-
     cfg, out_dir = task.config, task.out_dir
     elapsed_before, last_checkpoint = state.elapsed_seconds, deadline.start
     interval = 60 * min(cfg.checkpoint_minutes, FIRST_CHECKPOINT_MINUTES)

@@ -6,9 +6,9 @@ import json
 
 import pytest
 
+from fakes.transcript import WORDS, write_textgrid
 from semgest.audio.transcript import read_transcript
 from semgest.errors import SemgestError
-from transcript_fakes import WORDS, write_textgrid
 
 
 def read_words(path):

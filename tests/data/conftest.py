@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from data_fakes import write_bvh, write_textgrid, write_wav
 
-from skeleton_fakes import beat_like_skeleton, zeggs_like_skeleton
+from fakes.data import write_bvh, write_textgrid, write_wav
+from fakes.skeleton import beat_like_skeleton, zeggs_like_skeleton
 
 
 @pytest.fixture

@@ -7,8 +7,8 @@ import logging
 import numpy as np
 import openpyxl
 import pytest
-from data_fakes import WORDS
 
+from fakes.data import WORDS
 from semgest.data import open_dataset, read_seg_inventory
 from semgest.errors import SemgestError
 from semgest.motion.skeletons import DEFAULT_JOINTS

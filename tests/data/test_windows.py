@@ -7,12 +7,12 @@ import logging
 import numpy as np
 import pytest
 
+from fakes.skeleton import random_motion
 from semgest.audio.transcript import Word, Words
 from semgest.data import Clip, windows
 from semgest.data.windows import window_starts
 from semgest.errors import SemgestError
 from semgest.motion.skeletons import default_skeleton
-from skeleton_fakes import random_motion
 
 
 def _clip(frames: int, fps: float = 60.0, name: str = "c", words=None) -> Clip:

@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from synthesis_fixtures import model_dir, models, speech
+from fakes.synthesis import model_dir, models, speech
 
 __all__ = ["model_dir", "models", "speech"]

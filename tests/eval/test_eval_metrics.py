@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from eval_fakes import click_wav, stop_motion
 
+from fakes.eval import click_wav, stop_motion
 from semgest.errors import SemgestError
 from semgest.eval.metrics import (
     beat_align,

@@ -6,8 +6,8 @@ import json
 
 import numpy as np
 import pytest
-from eval_fakes import stop_motion
 
+from fakes.eval import stop_motion
 from semgest.errors import SemgestError
 from semgest.eval.data import iter_clips
 from semgest.eval.fgd import FGDEncoder, fgd, frechet_distance, train_fgd_encoder

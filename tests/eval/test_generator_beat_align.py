@@ -3,28 +3,21 @@
 from __future__ import annotations
 
 import json
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-TESTS = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(TESTS / "generator"))
-sys.path.insert(0, str(TESTS / "tokenizer"))
-
-import generator_fakes  # noqa: E402, F401  (registers the fakepairs reader)
-from tokenizer_fakes import synthetic_motion  # noqa: E402
-
-from semgest.audio.features import FEATURE_LAYOUT  # noqa: E402
-from semgest.generator.evaluate import (  # noqa: E402
+import fakes.generator  # noqa: F401  (registers the fakepairs reader)
+from fakes.tokenizer import synthetic_motion
+from semgest.audio.features import FEATURE_LAYOUT
+from semgest.generator.evaluate import (
     clip_audio_paths,
     evaluate_generator,
     onset_feature_beats,
 )
-from semgest.generator.train import train_generator  # noqa: E402
-from semgest.motion.features import FeatureStats, motion_to_features  # noqa: E402
-from semgest.tokenizer import GestureTokenizer, get_preset  # noqa: E402
+from semgest.generator.train import train_generator
+from semgest.motion.features import FeatureStats, motion_to_features
+from semgest.tokenizer import GestureTokenizer, get_preset
 
 DATA = "fakepairs:unused"
 

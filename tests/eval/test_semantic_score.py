@@ -11,8 +11,8 @@ import json
 
 import numpy as np
 import pytest
-from eval_fakes import bag_of_words, stop_motion
 
+from fakes.eval import bag_of_words, stop_motion
 from semgest.errors import SemgestError
 from semgest.eval import semantic
 from semgest.eval.semantic import (

@@ -6,7 +6,8 @@ import json
 
 import numpy as np
 import pytest
-from eval_fakes import (
+
+from fakes.eval import (
     FakeOptions,
     FakeSynth,
     bag_of_words,
@@ -15,7 +16,6 @@ from eval_fakes import (
     stop_motion,
     timed_words,
 )
-
 from semgest.errors import SemgestError
 from semgest.eval import semantic
 from semgest.eval.fgd import FGDConfig, FGDEncoder

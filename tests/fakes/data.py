@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
+from fakes.skeleton import random_motion
+from fakes.transcript import WORDS, write_textgrid
 from semgest.motion import save_bvh
-from skeleton_fakes import random_motion
-from transcript_fakes import WORDS, write_textgrid
 
 __all__ = ["WORDS", "write_bvh", "write_textgrid", "write_wav"]
 

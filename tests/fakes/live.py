@@ -2,15 +2,9 @@
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "synth"))
-
-from synth_fakes import WORDS
-
+from fakes.synth import WORDS
 from semgest.audio.transcript import Word
 
 SR = 16000

@@ -13,13 +13,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fakes.sound import tone_wav
 from semgest.audio.transcript import Word, Words
 from semgest.errors import SemgestError
 from semgest.motion import Motion
 from semgest.motion.skeletons import default_skeleton, neutral_pose
 from semgest.render import write_viewer
 from semgest.serve import create_app
-from sound_fakes import tone_wav
 
 # Without the web stack (the serve extra) every test that imports this module is skipped.
 uvicorn = pytest.importorskip("uvicorn", reason="semgest serve needs uvicorn (pip install "

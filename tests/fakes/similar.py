@@ -6,11 +6,11 @@ from dataclasses import replace
 
 import numpy as np
 
+from fakes.skeleton import sinusoidal_rotations
 from semgest.motion import Motion
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.motion.skeletons import default_skeleton
 from semgest.tokenizer import GestureTokenizer, get_preset
-from skeleton_fakes import sinusoidal_rotations
 
 GESTURE = "thumbs_up"
 PASTE_AT = 160  # frames: a whole number of window strides (2 tokens of 4 frames)

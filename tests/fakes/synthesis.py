@@ -4,7 +4,6 @@ models, a 4 s click track with word timings, a fake retriever. A conftest import
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -12,12 +11,8 @@ import pytest
 import soundfile as sf
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parent / "tokenizer"))
-sys.path.insert(0, str(Path(__file__).resolve().parent / "synth"))
-
-from synth_fakes import WORDS, FakeRetriever
-from tokenizer_fakes import synthetic_motion
-
+from fakes.synth import WORDS, FakeRetriever
+from fakes.tokenizer import synthetic_motion
 from semgest.generator import GestureGenerator, get_preset
 from semgest.generator.config import GeneratorConfig
 from semgest.motion.features import FeatureStats, motion_to_features

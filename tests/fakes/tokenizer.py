@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fakes.skeleton import sinusoidal_rotations
 from semgest.motion import Motion
 from semgest.motion.skeletons import default_skeleton
-from skeleton_fakes import sinusoidal_rotations
 
 
 def synthetic_motion(frames: int = 150, fps: float = 60.0, seed: int = 0) -> Motion:

@@ -2,18 +2,13 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import pytest
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tokenizer"))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-import generator_fakes  # noqa: F401  (registers the fakepairs reader)
-from tokenizer_fakes import synthetic_motion
-
+import fakes.generator  # noqa: F401  (registers the fakepairs reader)
+from fakes.tokenizer import synthetic_motion
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.tokenizer import GestureTokenizer, get_preset
 

@@ -1,14 +1,10 @@
 """``torchrun`` entry for the data-parallel test: train the tiny preset on fake pairs."""
 
 import sys
-from pathlib import Path
 
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-import generator_fakes  # noqa: F401  (registers the fakepairs reader)
-
+import fakes.generator  # noqa: F401  (registers the fakepairs reader)
 from semgest.generator.train import train_generator
 
 if __name__ == "__main__":

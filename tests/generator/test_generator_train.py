@@ -4,15 +4,15 @@ evaluation, torchrun (the loop's resume and deadline: tests/training)."""
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
 
-import generator_fakes
 import numpy as np
 import pytest
 
+from fakes import child_env
+from fakes.generator import READER_CALLS
 from semgest.errors import SemgestError
 from semgest.generator import GestureGenerator
 from semgest.generator.evaluate import evaluate_generator, level_names
@@ -64,10 +64,10 @@ def test_checkpoint_is_safetensors_and_json_only(trained):
 
 
 def test_pairs_are_cached_per_tokenizer(tmp_path, tokenizer_dir):
-    before = generator_fakes.READER_CALLS["count"]
+    before = READER_CALLS["count"]
     first = load_pairs(DATA, tokenizer_dir, tmp_path)
     second = load_pairs(DATA, tokenizer_dir, tmp_path)
-    assert generator_fakes.READER_CALLS["count"] == before + 1  # the second came from the cache
+    assert READER_CALLS["count"] == before + 1  # the second came from the cache
     assert sorted(first) == sorted(second)
     for name in first:
         np.testing.assert_array_equal(first[name].codes, second[name].codes)
@@ -99,7 +99,7 @@ def test_two_process_torchrun_data_parallel(tmp_path, tokenizer_dir):
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]
     entry = Path(__file__).with_name("ddp_entry.py")
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    env = child_env(OMP_NUM_THREADS="1")
     cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc-per-node", "2",
            "--master-port", str(port), str(entry), str(tokenizer_dir), str(tmp_path)]
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=240)

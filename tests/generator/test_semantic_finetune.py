@@ -183,8 +183,8 @@ def test_finetuning_lowers_the_merge_loss_and_reports_plain_loss(tmp_path, base_
 
 def test_a_foreign_tokenizer_is_refused(tmp_path, base_dir):
     import torch
-    from tokenizer_fakes import synthetic_motion
 
+    from fakes.tokenizer import synthetic_motion
     from semgest.motion.features import FeatureStats, motion_to_features
     from semgest.tokenizer import get_preset
 

@@ -2,20 +2,14 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import pytest
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tokenizer"))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "synth"))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from synth_fakes import FakeRetriever
-
+from fakes.synth import FakeRetriever
+from fakes.synthesis import write_tiny_models
 from semgest.synth.models import load_models
-from synthesis_fixtures import write_tiny_models
 
 torch.set_num_threads(1)
 SR = 16000

@@ -8,8 +8,8 @@ import json
 import numpy as np
 import pytest
 import torch
-from live_fakes import speech_chunk
 
+from fakes.live import speech_chunk
 from semgest.generator import GestureGenerator, get_preset
 from semgest.live import FramesEvent, LiveSession, SpeechChunk, SpeechEvent, sentences_of
 from semgest.live.bench import boundary_jerk, lead_seconds, streamed_motion

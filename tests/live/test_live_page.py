@@ -5,27 +5,22 @@ from __future__ import annotations
 
 import json
 import socket
-import sys
 import threading
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 import uvicorn
 from fastapi.testclient import TestClient
-from live_fakes import speech_chunk
 
+from fakes.browser import browser_page, evaluate, open_page, screenshot
+from fakes.live import speech_chunk
+from fakes.serve import FakeSynthesizer, fake_speaker
 from semgest.live import SpeechChunk
 from semgest.live.output import rest_glb, ws_messages
 from semgest.live.runner import speech_events
 from semgest.serve.app import create_app
 from semgest.synth.options import SynthOptions
-
-TESTS = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(TESTS / "serve"), str(TESTS / "render")]
-from serve_fakes import FakeSynthesizer, fake_speaker  # noqa: E402
-from test_viewer import browser_page, evaluate, open_page, screenshot  # noqa: E402
 
 
 def test_character_and_three_js_are_served(tmp_path, models):

@@ -3,8 +3,7 @@ streamed) must not pop at the boundary: the new window is eased into the frames 
 
 from __future__ import annotations
 
-from live_fakes import speech_chunk
-
+from fakes.live import speech_chunk
 from semgest.live import FramesEvent, LiveSession
 from semgest.live import engine as live_engine
 from semgest.live.bench import seam_excess, streamed_motion

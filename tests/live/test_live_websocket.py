@@ -3,15 +3,10 @@ error message, not a traceback."""
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 from fastapi.testclient import TestClient
-from live_fakes import speech_chunk
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "serve"))
-from serve_fakes import FakeSynthesizer, fake_speaker
-
+from fakes.live import speech_chunk
+from fakes.serve import FakeSynthesizer, fake_speaker
 from semgest.live import SpeechChunk
 from semgest.live.output import ws_messages
 from semgest.live.runner import speech_events

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from fakes.skeleton import random_motion
 from semgest.errors import MotionFormatError
 from semgest.motion import fbx
 from semgest.motion.files import convert_motion, load_motion, save_motion
 from semgest.motion.rigs import rig_skeleton
 from semgest.motion.skeletons import default_skeleton
-from skeleton_fakes import random_motion
 
 
 @pytest.fixture()

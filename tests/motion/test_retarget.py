@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from fakes.skeleton import beat_like_skeleton, random_motion, zeggs_like_skeleton
 from semgest.errors import MotionFormatError, SemgestError
 from semgest.motion import Motion, Skeleton, load_bvh, save_bvh
 from semgest.motion.retarget import (
@@ -23,7 +24,6 @@ from semgest.motion.skeletons import (
     joint_map_for,
     neutral_pose,
 )
-from skeleton_fakes import beat_like_skeleton, random_motion, zeggs_like_skeleton
 
 
 def _rotate_subtree(skel: Skeleton, joint: str, rotvec_deg) -> Skeleton:

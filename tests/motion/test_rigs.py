@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from fakes.skeleton import beat_like_skeleton, random_motion
 from semgest.errors import MotionFormatError, SemgestError
 from semgest.motion import Motion, Skeleton, save_bvh
 from semgest.motion.files import load_motion
@@ -13,7 +14,6 @@ from semgest.motion.retarget import load_smplx_npz, to_default
 from semgest.motion.rigs import RIG_NAMES, rig_joint_map, rig_skeleton, save_smplx_npz, to_rig
 from semgest.motion.rotations import quat_angle_deg
 from semgest.motion.skeletons import default_skeleton, detect_skeleton
-from skeleton_fakes import beat_like_skeleton, random_motion
 
 RIGS = [r for r in RIG_NAMES if r != "default"]
 SAME_PROPORTIONS = ["default", "mixamo", "ue5", "unity-humanoid"]  # SMPL-X has its own

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from fakes.skeleton import beat_like_skeleton, zeggs_like_skeleton
 from semgest.errors import SemgestError
 from semgest.motion import Motion, Skeleton, load_bvh
 from semgest.motion.skeletons import (
@@ -17,7 +18,6 @@ from semgest.motion.skeletons import (
     neutral_pose,
     smplx_skeleton,
 )
-from skeleton_fakes import beat_like_skeleton, zeggs_like_skeleton
 
 
 def _pos(skel: Skeleton, name: str) -> np.ndarray:

@@ -13,7 +13,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-from serve_fakes import (
+
+from fakes.serve import (
     FakeSynthesizer,
     TestClient,
     build_app,
@@ -21,7 +22,6 @@ from serve_fakes import (
     wait_until_finished,
     wav_bytes,
 )
-
 from semgest.errors import SemgestError
 
 

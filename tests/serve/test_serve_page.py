@@ -9,7 +9,8 @@ import time
 from pathlib import Path
 
 import pytest
-from serve_fakes import FakeSynthesizer, build_app, served, tone_wav
+
+from fakes.serve import FakeSynthesizer, build_app, served, tone_wav
 
 # The DevTools driver of the viewer's tests, loaded by path (test folders are not packages).
 _HELPERS = Path(__file__).parents[1] / "render" / "test_viewer.py"

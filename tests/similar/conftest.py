@@ -6,8 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from similar_fakes import GESTURE, PASTE_AT, paste, tiny_tokenizer, wobble
 
+from fakes.similar import GESTURE, PASTE_AT, paste, tiny_tokenizer, wobble
 from semgest.library import load_library
 from semgest.motion import save_bvh
 

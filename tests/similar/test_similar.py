@@ -6,8 +6,8 @@ import json
 
 import numpy as np
 import pytest
-from similar_fakes import GESTURE, PASTE_AT, tiny_tokenizer, wobble
 
+from fakes.similar import GESTURE, PASTE_AT, tiny_tokenizer, wobble
 from semgest.commands.library import similar_command
 from semgest.errors import SemgestError
 from semgest.library import load_library

@@ -11,8 +11,8 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 import pytest
 from PIL import Image
-from similar_fakes import GESTURE, wobble
 
+from fakes.similar import GESTURE, wobble
 from semgest.commands.library import similar_command
 from semgest.errors import SemgestError
 from semgest.similar import Match

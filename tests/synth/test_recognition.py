@@ -3,8 +3,7 @@ clear warning when the recogniser is not installed or switched off."""
 
 from __future__ import annotations
 
-from synth_fakes import WORDS
-
+from fakes.synth import WORDS
 from semgest.audio import asr
 from semgest.audio.transcript import Words, read_transcript
 from semgest.synth.options import SynthOptions

@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 import soundfile as sf
-from synth_fakes import WORDS
 
+from fakes.synth import WORDS
 from semgest.errors import SemgestError
 from semgest.generator import GestureGenerator
 from semgest.generator.config import GeneratorConfig
@@ -118,10 +118,10 @@ def test_mismatched_or_missing_models_fail_clearly(model_dir, tmp_path):
 
 
 def test_a_tokenizer_for_another_skeleton_is_refused(model_dir, tmp_path):
+    from fakes.skeleton import beat_like_skeleton, random_motion
     from semgest.motion.features import FeatureStats, motion_to_features
     from semgest.tokenizer import GestureTokenizer
     from semgest.tokenizer import get_preset as tokenizer_preset
-    from skeleton_fakes import beat_like_skeleton, random_motion
 
     motion = random_motion(beat_like_skeleton(), frames=64, fps=60.0)
     stats = FeatureStats.fit([motion_to_features(motion)[0]])

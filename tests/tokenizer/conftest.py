@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tokenizer_fakes import synthetic_motion
 
+from fakes.tokenizer import synthetic_motion
 from semgest.motion import save_bvh
 
 

@@ -6,8 +6,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from tokenizer_fakes import synthetic_motion
 
+from fakes.tokenizer import synthetic_motion
 from semgest.errors import SemgestError
 from semgest.tokenizer import GestureTokenizer
 from semgest.tokenizer.evaluate import (

@@ -8,8 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import torch
-from tokenizer_fakes import synthetic_motion
 
+from fakes.tokenizer import synthetic_motion
 from semgest.errors import SemgestError
 from semgest.motion.features import FeatureStats, features_to_motion, motion_to_features
 from semgest.tokenizer import GestureTokenizer, Tokens, get_preset

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from tokenizer_fakes import synthetic_motion
 
+from fakes.tokenizer import synthetic_motion
 from semgest.errors import SemgestError
 from semgest.motion.features import FeatureStats, motion_to_features
 from semgest.tokenizer import GestureTokenizer, get_preset

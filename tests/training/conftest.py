@@ -3,22 +3,16 @@ tokenizer, the ``fakepairs:`` reader) for the kill and resume tests."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import pytest
 import torch
 
-TESTS = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(TESTS / "tokenizer"))
-sys.path.insert(0, str(TESTS / "generator"))
-
-import generator_fakes  # noqa: E402,F401  (registers the fakepairs reader)
-from tokenizer_fakes import synthetic_motion  # noqa: E402
-
-from semgest.motion import save_bvh  # noqa: E402
-from semgest.motion.features import FeatureStats, motion_to_features  # noqa: E402
-from semgest.tokenizer import GestureTokenizer, get_preset  # noqa: E402
+import fakes.generator  # noqa: F401  (registers the fakepairs reader)
+from fakes.tokenizer import synthetic_motion
+from semgest.motion import save_bvh
+from semgest.motion.features import FeatureStats, motion_to_features
+from semgest.tokenizer import GestureTokenizer, get_preset
 
 torch.set_num_threads(1)
 

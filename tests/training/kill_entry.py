@@ -2,17 +2,12 @@
 tiny preset with ``resume=True`` (``DATA``: a BVH spec, or the generator's tokenizer)."""
 
 import sys
-from pathlib import Path
 
 import torch
 
-TESTS = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(TESTS / "generator"))
-
-import generator_fakes  # noqa: E402,F401  (registers the fakepairs reader)
-
-from semgest.generator.train import train_generator  # noqa: E402
-from semgest.tokenizer.train import train_tokenizer  # noqa: E402
+import fakes.generator  # noqa: F401  (registers the fakepairs reader)
+from semgest.generator.train import train_generator
+from semgest.tokenizer.train import train_tokenizer
 
 if __name__ == "__main__":
     torch.set_num_threads(1)

@@ -4,7 +4,6 @@ The 10 x 10 version with its figures is ``benchmarks/kill_resume.py``."""
 from __future__ import annotations
 
 import json
-import os
 import random
 import signal
 import subprocess
@@ -14,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from fakes import child_env
 from semgest.generator import GestureGenerator
 from semgest.tokenizer import GestureTokenizer
 from semgest.training import find_checkpoint, read_log
@@ -23,8 +23,7 @@ MAX_STEPS = 60  # tiny presets: a checkpoint every 10 steps, a log line every 2
 
 
 def start(kind: str, data: str, out: Path) -> subprocess.Popen:
-    env = {**os.environ, "OMP_NUM_THREADS": "1",
-           "PYTHONPATH": str(Path(__file__).resolve().parents[2] / "src")}
+    env = child_env(OMP_NUM_THREADS="1")
     return subprocess.Popen([sys.executable, str(ENTRY), kind, data, str(out), str(MAX_STEPS)],
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
 

@@ -7,8 +7,9 @@ import base64
 import json
 
 import pytest
-from test_viewer import browser_page, evaluate, open_page, tiny_motion
+from test_viewer import tiny_motion
 
+from fakes.browser import browser_page, evaluate, open_page
 from semgest.motion.bvh import save_bvh
 from semgest.motion.gltf import glb_bytes
 from semgest.render.viewer import three_bundle

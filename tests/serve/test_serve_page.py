@@ -3,20 +3,16 @@ the job's viewer plays in the page's iframe with no console errors, at 1280 and 
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import time
 from pathlib import Path
 
 import pytest
 
+import fakes.browser as browser
 from fakes.serve import FakeSynthesizer, build_app, served, tone_wav
 
 # The DevTools driver of the viewer's tests, loaded by path (test folders are not packages).
-_HELPERS = Path(__file__).parents[1] / "render" / "test_viewer.py"
-_spec = importlib.util.spec_from_file_location("semgest_viewer_test_helpers", _HELPERS)
-browser = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(browser)
 
 READY = "window.semgestPage && semgestPage.health && semgestPage.health.status === 'ready'"
 SCREENSHOTS = os.environ.get("SEMGEST_SCREENSHOTS")  # a folder: keep the page's screenshots

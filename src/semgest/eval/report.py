@@ -15,7 +15,6 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
-from semgest.errors import SemgestError
 from semgest.eval.metrics import joint_speed, motion_beats
 from semgest.eval.motion_stats import compare_statistics, statistics_table
 from semgest.io_utils import write_text_atomic
@@ -33,10 +32,7 @@ COLUMNS = (("fgd", "FGD ↓"), ("sc", "SC ↑"), ("beat_align", "BeatAlign ↑")
 
 
 def _pyplot():
-    try:
-        matplotlib.use("Agg")
-    except ImportError:
-        raise SemgestError("the evaluation plots need matplotlib: pip install matplotlib") from None
+    matplotlib.use("Agg")  # plots go to files: no display needed
     return plt
 
 

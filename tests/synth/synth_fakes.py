@@ -1,18 +1,5 @@
-"""The words of the test speech and a retriever that places one gesture."""
+"""Stand-in for tests/fuzz, which imports the old name: the fakes live in :mod:`fakes.synth`.
+Delete this file once tests/fuzz imports that."""
 
-from __future__ import annotations
-
-from semgest.retrieval.retriever import Retrieved
-from semgest.retrieval.task import Placement
-
-WORDS = ["so", "this", "is", "a", "great", "idea", "and", "three", "reasons", "why"]
-
-
-class FakeRetriever:
-    """Places thumbs_up after "great" (index 4 of any sentence that has it)."""
-
-    def retrieve(self, text: str) -> Retrieved:
-        said = text.split()
-        found = [Placement(i, w, "thumbs_up", "THUMBS UP") for i, w in enumerate(said)
-                 if w == "great"]
-        return Retrieved(found, text)
+from fakes.synth import *  # noqa: F403
+from fakes.synth import WORDS, FakeRetriever  # noqa: F401

@@ -11,9 +11,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
 
-from semgest.errors import SemgestError
 from semgest.eval.metrics import joint_speed, motion_beats
 from semgest.eval.motion_stats import compare_statistics, statistics_table
 from semgest.io_utils import write_text_atomic
@@ -31,13 +32,7 @@ COLUMNS = (("fgd", "FGD ↓"), ("sc", "SC ↑"), ("beat_align", "BeatAlign ↑")
 
 
 def _pyplot():
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        raise SemgestError("the evaluation plots need matplotlib: pip install matplotlib") from None
+    matplotlib.use("Agg")  # plots go to files: no display needed
     return plt
 
 

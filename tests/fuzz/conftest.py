@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import pytest
 from fuzz_tools import MAX_RSS_GROWTH_GB, TALLY, peak_rss_gb
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from fakes.synthesis import write_tiny_models
 
 
 def pytest_terminal_summary(terminalreporter):
@@ -34,12 +33,9 @@ def _bounded_memory():
 
 
 # -- tiny models --------------------------------------------------------------------------
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tokenizer"))
 
 
 @pytest.fixture(scope="session")
 def tiny_models(tmp_path_factory) -> Path:
     """An untrained tiny tokenizer and generator saved under one folder."""
-    from synthesis_fixtures import write_tiny_models
-
     return write_tiny_models(tmp_path_factory.mktemp("models"))

@@ -5,12 +5,9 @@ from __future__ import annotations
 import contextlib
 import json
 import sys
-from pathlib import Path
 
 import numpy as np
 import soundfile as sf
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "synth"))
 
 CONNECTIONS: list[tuple] = []
 _ARMED = [False]
@@ -25,8 +22,7 @@ sys.addaudithook(_audit)  # hooks cannot be removed: armed only inside the test
 
 
 def test_loading_and_a_tiny_synthesis_make_no_connection(tiny_models, tmp_path, monkeypatch):
-    from synth_fakes import WORDS, FakeRetriever
-
+    from fakes.synth import WORDS, FakeRetriever
     from semgest.retrieval.local import check_adapter_folder
     from semgest.retrieval.retriever import default_adapter_dir
     from semgest.synth.models import load_models

@@ -4,16 +4,13 @@ a traceback, or a file outside the results folder."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from fuzz_tools import TALLY, rng_bytes
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "serve"))
-
-serve_fakes = pytest.importorskip("serve_fakes")
+serve_fakes = pytest.importorskip("fakes.serve")
 FakeSynthesizer, TestClient = serve_fakes.FakeSynthesizer, serve_fakes.TestClient
 build_app, wav_bytes = serve_fakes.build_app, serve_fakes.wav_bytes
 

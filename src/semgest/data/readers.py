@@ -16,8 +16,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import openpyxl
-
 from semgest.errors import SemgestError
 
 # Word-timing files looked for beside a motion file, in this order of preference.
@@ -101,6 +99,8 @@ def seg_label_key(label: str) -> str:
 
 def read_seg_inventory(path: str | Path) -> dict[str, dict[str, Any]]:
     """SeG's ``SeG_list.xlsx``: ``{label key: meta}``, header on row 3, data from row 4."""
+    import openpyxl
+
     path = Path(path)
     try:
         book = openpyxl.load_workbook(path, read_only=True, data_only=True)

@@ -15,7 +15,6 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-from sentence_transformers import SentenceTransformer
 
 from semgest.cache import cache_root
 from semgest.errors import SemgestError
@@ -77,6 +76,7 @@ def load_encoder():
     path = model_path()
     os.environ["HF_HUB_OFFLINE"] = "1"  # a local folder needs no hub; make sure none is tried
     os.environ["TRANSFORMERS_OFFLINE"] = "1"
+    from sentence_transformers import SentenceTransformer
 
     return SentenceTransformer(str(path), device="cpu", local_files_only=True)
 

@@ -21,7 +21,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-from k_means_constrained import KMeansConstrained
 from ruamel.yaml import YAML
 
 from semgest.errors import SemgestError
@@ -99,6 +98,8 @@ def _equal_size_clusters(x: np.ndarray, k: int, seed: int) -> np.ndarray:
     if k == n:
         labels = np.arange(n)
     else:
+        from k_means_constrained import KMeansConstrained
+
         model = KMeansConstrained(n_clusters=k, size_min=n // k, size_max=-(-n // k),
                                   random_state=seed, n_init=N_INIT)
         labels = np.asarray(model.fit_predict(x), dtype=int)

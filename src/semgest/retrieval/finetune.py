@@ -23,7 +23,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import torch
-from peft import LoraConfig, PeftModel, get_peft_model
 from safetensors.torch import load_file, save_file
 from tqdm import tqdm
 from transformers import DynamicCache
@@ -245,6 +244,8 @@ def train_lora(model, tokenizer, catalog: Catalog, examples: list[Example], out_
     config = config or TrainConfig()
     out_dir = Path(out_dir)
     state = _read_state(out_dir)
+    from peft import LoraConfig, PeftModel, get_peft_model  # training only: synthesis never
+
     torch.manual_seed(config.seed)
     if state and (out_dir / "adapter_model.safetensors").is_file():
         model = PeftModel.from_pretrained(model, out_dir, is_trainable=True)

@@ -27,7 +27,6 @@ from pathlib import Path
 
 import torch
 import transformers
-from peft import PeftModel
 from safetensors import safe_open
 from safetensors.torch import load_file, save_file
 from transformers import AutoConfig, AutoModelForCausalLM, AutoTokenizer
@@ -325,6 +324,8 @@ def merged_model(model, adapter_dir: Path, base_folder: Path | None):
         path = derived_path("merged", key)
         if apply_overlay(model, read_tensors(path, key), path):
             return model.requires_grad_(False)  # as peft leaves a merged model
+
+    from peft import PeftModel  # only to merge: a warm load reads the merged weights above
 
     try:  # a checked local folder: peft reads its two files and never asks a hub
         merged = PeftModel.from_pretrained(model, str(adapter_dir)).eval().merge_and_unload()

@@ -18,13 +18,10 @@ _FINGERS = ("Thumb", "Index", "Middle", "Ring", "Pinky")
 
 def _beat_hierarchy() -> list[tuple[str, str | None]]:
     """BEAT's 75 joints in file order: metacarpals for ring/pinky/index, ForeFoot, *End."""
-    joints = [("Hips", None), ("Spine", "Hips"), ("Spine1", "Spine"), ("Spine2", "Spine1")]
-    joints += [("Spine3", "Spine2"), ("Neck", "Spine3"), ("Neck1", "Neck"), ("Head", "Neck1")]
-    joints += [("HeadEnd", "Head")]
+    joints = _trunk()
     for side in ("Right", "Left"):
         hand = f"{side}Hand"
-        joints += [(f"{side}Shoulder", "Spine3"), (f"{side}Arm", f"{side}Shoulder")]
-        joints += [(f"{side}ForeArm", f"{side}Arm"), (hand, f"{side}ForeArm")]
+        joints += _arm(side)
         joints += _chain(f"{hand}Middle", hand, 4)
         joints += [(f"{hand}Ring", hand), *_chain(f"{hand}Ring", f"{hand}Ring", 4)]
         joints += [(f"{hand}Pinky", f"{hand}Ring"), *_chain(f"{hand}Pinky", f"{hand}Pinky", 4)]
@@ -39,13 +36,10 @@ def _beat_hierarchy() -> list[tuple[str, str | None]]:
 
 def _zeggs_hierarchy() -> list[tuple[str, str | None]]:
     """ZEGGS's 75 joints: no metacarpals, twist helpers named *End on arms and legs."""
-    joints = [("Hips", None), ("Spine", "Hips"), ("Spine1", "Spine"), ("Spine2", "Spine1")]
-    joints += [("Spine3", "Spine2"), ("Neck", "Spine3"), ("Neck1", "Neck"), ("Head", "Neck1")]
-    joints += [("HeadEnd", "Head")]
+    joints = _trunk()
     for side in ("Right", "Left"):
         hand = f"{side}Hand"
-        joints += [(f"{side}Shoulder", "Spine3"), (f"{side}Arm", f"{side}Shoulder")]
-        joints += [(f"{side}ForeArm", f"{side}Arm"), (hand, f"{side}ForeArm")]
+        joints += _arm(side)
         for finger in _FINGERS:
             joints += _chain(f"{hand}{finger}", hand, 4)
         joints += [(f"{side}ForeArmEnd", f"{side}ForeArm"), (f"{side}ArmEnd", f"{side}Arm")]
@@ -55,6 +49,19 @@ def _zeggs_hierarchy() -> list[tuple[str, str | None]]:
         joints += [(f"{side}ToeBaseEnd", f"{side}ToeBase"), (f"{side}LegEnd", f"{side}Leg")]
         joints += [(f"{side}UpLegEnd", f"{side}UpLeg")]
     return joints
+
+
+def _trunk() -> list[tuple[str, str | None]]:
+    """Hips to head, as BEAT and ZEGGS both name them."""
+    joints = [("Hips", None), ("Spine", "Hips"), ("Spine1", "Spine"), ("Spine2", "Spine1")]
+    joints += [("Spine3", "Spine2"), ("Neck", "Spine3"), ("Neck1", "Neck"), ("Head", "Neck1")]
+    return [*joints, ("HeadEnd", "Head")]
+
+
+def _arm(side: str) -> list[tuple[str, str]]:
+    """Shoulder to hand of one side."""
+    return [(f"{side}Shoulder", "Spine3"), (f"{side}Arm", f"{side}Shoulder"),
+            (f"{side}ForeArm", f"{side}Arm"), (f"{side}Hand", f"{side}ForeArm")]
 
 
 def _chain(prefix: str, parent: str, n: int) -> list[tuple[str, str]]:

@@ -23,8 +23,7 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "tests"))
-sys.path.insert(0, str(REPO / "tests" / "tokenizer"))
+sys.path.insert(0, str(REPO / "tests"))  # the shared test fakes (fakes.*), interrupt_tools
 
 from interrupt_tools import exists, free_port, interrupt, listening  # noqa: E402
 from semgest.motion import Motion, save_bvh  # noqa: E402
@@ -48,7 +47,7 @@ def long_bvh(path: Path, minutes: float) -> Path:
 
 
 def clips(folder: Path) -> Path:
-    from tokenizer_fakes import synthetic_motion
+    from fakes.tokenizer import synthetic_motion
 
     folder.mkdir(parents=True, exist_ok=True)
     for k in range(4):

@@ -23,7 +23,7 @@ from pathlib import Path
 import torch
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "tests" / "tokenizer"))
+sys.path.insert(0, str(REPO / "tests"))  # the shared test fakes: fakes.*
 ENTRY = REPO / "tests" / "training" / "kill_entry.py"
 
 from semgest.generator import GestureGenerator  # noqa: E402
@@ -35,7 +35,7 @@ from semgest.training import find_checkpoint, read_log  # noqa: E402
 
 def make_data(folder: Path) -> tuple[str, Path]:
     """Eight synthetic BVH clips and an untrained tiny tokenizer (as the tests use)."""
-    from tokenizer_fakes import synthetic_motion
+    from fakes.tokenizer import synthetic_motion
 
     for k in range(8):
         save_bvh(synthetic_motion(100 + 13 * k, seed=k), folder / "bvh" / f"clip{k}.bvh")
@@ -53,7 +53,8 @@ def saved_step(out: Path) -> int:
 
 
 def start(kind: str, data: str, out: Path, steps: int) -> subprocess.Popen:
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(REPO / "src")}
+    paths = os.pathsep.join([str(REPO / "src"), str(REPO / "tests")])  # semgest, fakes.*
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": paths}
     return subprocess.Popen([sys.executable, str(ENTRY), kind, data, str(out), str(steps)],
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 

@@ -102,7 +102,11 @@ def test_two_process_torchrun_data_parallel(tmp_path, tokenizer_dir):
     env = child_env(OMP_NUM_THREADS="1")
     cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc-per-node", "2",
            "--master-port", str(port), str(entry), str(tokenizer_dir), str(tmp_path)]
-    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=240)
+    try:
+        done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=240)
+    except subprocess.TimeoutExpired as slow:  # keep what the ranks said before the hang
+        said = slow.stderr.decode() if isinstance(slow.stderr, bytes) else slow.stderr or ""
+        pytest.fail(f"torchrun did not finish in 240 s; its stderr ends:\n{said[-3000:]}")
     assert done.returncode == 0, done.stderr[-3000:]
     assert [r["step"] for r in log(tmp_path)] == [2, 4, 6]  # rank 0 logs alone
     gen = GestureGenerator.from_pretrained(tmp_path)

@@ -12,6 +12,7 @@ from semgest.data.coverage import (
     coverage_clip,
     coverage_keys,
     reachable_target,
+    wander_joints,
     wander_limits,
 )
 from semgest.eval.motion_stats import body_frame_positions
@@ -49,7 +50,8 @@ def test_build_writes_clips_that_move_everywhere(tmp_path):
 
 def test_joint_space_clips_turn_every_joint_within_its_limit():
     ik = coverage_clip(4, seconds=4.0)
-    wandering = coverage_clip(4, seconds=4.0, joint_space=True)
+    # the least scale a joint-space clip draws: even then each joint goes well into its range
+    wandering = wander_joints(ik, np.random.default_rng(4), scale=0.5)
     np.testing.assert_allclose(wandering.root_translation, ik.root_translation)
     offset = quat_angle_deg(ik.rotations, wandering.rotations)  # [T, J] degrees
     limits = np.degrees(wander_limits(ik.skeleton.names))
@@ -67,3 +69,13 @@ def test_a_fraction_of_the_built_clips_are_joint_space(tmp_path):
     first, second = (load_bvh(tmp_path / f"coverage_000{k}.bvh") for k in (0, 1))
     assert np.abs(quat_angle_deg(first.rotations, coverage_clip(0).rotations)).max() < 0.1
     assert quat_angle_deg(second.rotations, ik.rotations).max() > 5.0
+
+
+def test_joint_space_clips_also_hang_the_arms_nearly_straight():
+    def hanging(keys):  # the left wrist nearly at full reach, within 50 deg of straight down
+        reach = [np.array(k.left.at) - SHOULDER for k in keys if k.left is not None]
+        return sum(np.linalg.norm(r) >= 48.0 and -r[1] / np.linalg.norm(r) >= np.cos(np.radians(50))
+                   for r in reach)
+
+    more = hanging(coverage_keys(120.0, np.random.default_rng(2), hanging=True))
+    assert more >= hanging(coverage_keys(120.0, np.random.default_rng(2))) + 10

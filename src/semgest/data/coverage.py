@@ -34,7 +34,14 @@ from semgest.data.procedural import (
     shift_weight,
 )
 from semgest.errors import SemgestError
-from semgest.library.authoring import AuthoredClip, HandKey, Key, Phases, solve_clip
+from semgest.library.authoring import (
+    AuthoredClip,
+    HandKey,
+    Key,
+    Phases,
+    eased_segments,
+    solve_clip,
+)
 from semgest.library.handshapes import SHAPES
 from semgest.motion.bvh import save_bvh
 from semgest.motion.motion import Motion
@@ -92,8 +99,10 @@ def hanging_arm(rng: np.random.Generator) -> HandKey:
                    palm=("in", "back", "in up")[int(rng.integers(3))])
 
 
-def coverage_keys(seconds: float, rng: np.random.Generator) -> list[Key]:
-    """Keys for both hands, the head and the torso, each part on its own random clock."""
+def coverage_keys(seconds: float, rng: np.random.Generator, hanging: bool = False
+                  ) -> list[Key]:
+    """Keys for both hands, the head and the torso, each part on its own random clock;
+    ``hanging``: now and then an arm hangs nearly straight (:func:`hanging_arm`)."""
     fps = 60.0
     by_frame: dict[int, dict] = {}
     for part in ("left", "right", "head", "torso"):
@@ -101,7 +110,8 @@ def coverage_keys(seconds: float, rng: np.random.Generator) -> list[Key]:
         while t < seconds - 0.4:
             if part in ("left", "right"):
                 draw = rng.random()  # mostly anywhere; now and then hanging or at rest
-                value = (_hand(rng) if draw < 0.75 else hanging_arm(rng) if draw < 0.88
+                anywhere, hang = (0.75, 0.88) if hanging else (0.85, 0.85)
+                value = (_hand(rng) if draw < anywhere else hanging_arm(rng) if draw < hang
                          else HandKey(at=[19.0, -35.0, 2.0], elbow="out back",
                                       shape="relaxed", palm="in"))
             else:
@@ -133,20 +143,11 @@ def wander_joints(motion: Motion, rng: np.random.Generator, scale: float = 1.0) 
         axes /= np.linalg.norm(axes, axis=1, keepdims=True)
         keys = axes * rng.uniform(0.0, 0.6, size=(len(keys_t), 1)) ** 0.5
         held = rng.normal(size=3) * 0.5
-        for axis in range(3):
-            offsets[:, j, axis] = eased_interp(t, keys_t, keys[:, axis]) + held[axis]
+        i, u = eased_segments(keys_t, t)
+        offsets[:, j] = keys[i] * (1.0 - u[:, None]) + keys[i + 1] * u[:, None] + held
         offsets[:, j] *= limits[j] / max(1.0, np.linalg.norm(offsets[:, j], axis=1).max())
     rotations = quat_mul(motion.rotations, axis_angle_to_quat(offsets))
     return Motion(motion.skeleton, motion.fps, motion.root_translation.copy(), rotations)
-
-
-def eased_interp(t: np.ndarray, keys_t: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Values at ``t`` moving between keyframes with smoothstep easing (zero speed at keys)."""
-    idx = np.clip(np.searchsorted(keys_t, t) - 1, 0, len(keys_t) - 2)
-    span = keys_t[idx + 1] - keys_t[idx]
-    u = np.clip((t - keys_t[idx]) / span, 0.0, 1.0)
-    u = u * u * (3.0 - 2.0 * u)
-    return values[idx] * (1.0 - u) + values[idx + 1] * u
 
 
 def coverage_clip(seed: int, seconds: float = CLIP_SECONDS, joint_space: bool = False
@@ -154,7 +155,8 @@ def coverage_clip(seed: int, seconds: float = CLIP_SECONDS, joint_space: bool = 
     """One clip on the default skeleton at 60 fps; ``joint_space``: with every joint's
     rotation wandering too (:func:`wander_joints`)."""
     rng = np.random.default_rng([seed, 17])
-    clip = AuthoredClip.model_construct(duration=seconds, keys=coverage_keys(seconds, rng),
+    keys = coverage_keys(seconds, rng, hanging=joint_space)
+    clip = AuthoredClip.model_construct(duration=seconds, keys=keys,
                                         phases=Phases(stroke=(0.0, 0.1), hold=0.1))
     motion = solve_clip(clip, default_skeleton(), 60.0, seed=f"coverage-{seed}")
     style = SpeakerStyle(weight_shift_cm=float(rng.uniform(1.0, 6.0)),
